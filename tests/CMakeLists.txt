@@ -50,4 +50,10 @@ if(Python3_Interpreter_FOUND)
       --mortise ${PROJECT_BINARY_DIR}/bin/mortise --factors 1.6 1.25 1.0
       -o ${PROJECT_BINARY_DIR}/hertz_study)
   set_tests_properties(HertzStudy.ContactRadiusErrorFalls PROPERTIES TIMEOUT 900)
+  # Edge-to-surface contact (seed 4.9.1.3) with the three formulations: no penetration and a
+  # constant line load with point/line/surface multipliers; force balance and Newton order.
+  add_test(NAME EdgeContact.ThreeFormulations
+    COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/examples/edge_contact/compare.py
+      --run ${PROJECT_BINARY_DIR}/bin/mortise ${PROJECT_BINARY_DIR}/edge_contact --check)
+  set_tests_properties(EdgeContact.ThreeFormulations PROPERTIES TIMEOUT 600)
 endif()

@@ -5,6 +5,8 @@
 #endif
 #include "mortise/contact/contact_geometry.h"
 
+#include "mortise/contact/feature_coupling.h"
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -121,6 +123,7 @@ ContactSurfaces make_contact_surfaces(std::vector<mortar::FaceNodes> slave_faces
     }
   }
   s.h = count ? sum / count : 1.0;
+  s.node_class.assign(s.slave_nodes.size(), static_cast<unsigned char>(MultiplierClass::surface));
   return s;
 }
 
@@ -157,6 +160,7 @@ ContactGeometry evaluate_contact(const ContactSurfaces& surfaces,
     g.normal[j] = normals.normals[k];
     g.frame[j] = tangent_frame(g.normal[j], reference_axes[j]);
   }
+  g.averaged_normal = g.normal;
   const auto normal_blocks = [&](Index j) {
     const Index k = normals.find(surfaces.slave_nodes[j]);
     return std::span<const mortar::NormalDerivative>(
@@ -189,9 +193,11 @@ ContactGeometry evaluate_contact(const ContactSurfaces& surfaces,
   mortar::FaceMatrices fm;
   std::array<Vec3, fem::max_face_nodes> face_normals;
   std::array<mortar::Vec3T<mortar::AD>, fem::max_face_nodes> ad_normals;
-  for (std::size_t f = 0; f < surfaces.slave_faces.size(); ++f) {
+  const bool surface_part = surfaces.formulation != Formulation::node_to_segment;
+  for (std::size_t f = 0; f < surfaces.slave_faces.size() && surface_part; ++f) {
     const auto pairs = points.face_pairs(static_cast<Index>(f));
     if (pairs.empty()) continue;
+    const mortar::NodeMask removed = surfaces.face_removed.empty() ? 0u : surfaces.face_removed[f];
     const mortar::FaceNodes& sf = surfaces.slave_faces[f];
     const int n = sf.n_nodes();
     Index local[fem::max_face_nodes];
@@ -210,7 +216,7 @@ ContactGeometry evaluate_contact(const ContactSurfaces& surfaces,
             slave, mortar::gather_face(surfaces.master_faces[pairs[p].master_face], coordinates),
             surfaces.kind, pairs[p].points,
             std::span<const mortar::Vec3T<double>>(face_normals.data(), n), values[p]);
-      mortar::face_matrices(sf.type, values, 0u, area, face_options, fm);
+      mortar::face_matrices(sf.type, values, removed, area, face_options, fm);
     } else {
       ++g.linearized_faces;
       linearized.resize(pairs.size());
@@ -231,7 +237,7 @@ ContactGeometry evaluate_contact(const ContactSurfaces& surfaces,
             std::span<const mortar::Vec3T<mortar::AD>>(ad_normals.data(), n), linearized[p]);
         master_counts[p] = mf.n_nodes();
       }
-      mortar::face_matrices(sf.type, linearized, master_counts, 0u, area, face_options, fm);
+      mortar::face_matrices(sf.type, linearized, master_counts, removed, area, face_options, fm);
     }
     if (fm.status != mortar::FaceStatus::ok) continue;
 
@@ -310,11 +316,22 @@ ContactGeometry evaluate_contact(const ContactSurfaces& surfaces,
       }
     }
   }
+  // Line and point rows.
+  std::vector<Triplet> tf;
+  if (surfaces.formulation != Formulation::mortar) {
+    FeatureCouplingOptions feature_options;
+    feature_options.search_radius = options.points.search.gap;
+    feature_options.sliver_fraction = options.sliver_fraction;
+    add_feature_couplings(surfaces, coordinates, z, linearize, reference_axes, feature_options, g,
+                          tf, tm);
+  }
   g.D_matrix.resize(ns, ns);
   g.D_matrix.setFromTriplets(td.begin(), td.end());
+  g.D_feature.resize(ns, ns);
+  g.D_feature.setFromTriplets(tf.begin(), tf.end());
   g.M.resize(ns, nm);
   g.M.setFromTriplets(tm.begin(), tm.end());
-  for (Index j = 0; j < ns; ++j) g.D[j] = g.D_matrix.row(j).sum();
+  for (Index j = 0; j < ns; ++j) g.D[j] = g.D_matrix.row(j).sum() + g.D_feature.row(j).sum();
   for (Index j = 0; j < ns; ++j)
     if (linearize[j]) g.dgap[j].compress();
   return g;

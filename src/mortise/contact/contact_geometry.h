@@ -8,10 +8,12 @@
 // projections, clip vertices, cell Jacobians, consistent dual coefficients and the normals) and
 // the contact stiffness K_c = d(D^N^T z - M^T z)/du at fixed multipliers z, all in global dofs.
 #include <span>
+#include <string_view>
 #include <vector>
 
 #include <Eigen/SparseCore>
 
+#include "mortise/contact/contact_settings.h"
 #include "mortise/contact/tangent_frame.h"
 #include "mortise/mortar/face.h"
 #include "mortise/mortar/face_matrices.h"
@@ -39,6 +41,15 @@ struct SparseRow {
   void compress();
 };
 
+/// Multiplier class of a slave node (output `multiplier_class`).
+enum class MultiplierClass : unsigned char { none = 0, surface = 1, line = 2, point = 3 };
+
+/// One segment of a slave feature edge: local slave indices [end0, end1, mid].
+struct LineSegment {
+  int n_nodes = 2;
+  std::array<Index, 3> nodes{-1, -1, -1};
+};
+
 /// What stays fixed: the surfaces and their numbering.
 struct ContactSurfaces {
   std::vector<mortar::FaceNodes> slave_faces, master_faces;
@@ -50,6 +61,14 @@ struct ContactSurfaces {
   std::vector<mortar::EdgeTransformation> edges;
   mortar::MultiplierKind kind = mortar::MultiplierKind::dual;
   double h = 0;  ///< mean slave edge length (reference configuration)
+  Formulation formulation = Formulation::mortar;
+  /// Per slave node: its MultiplierClass (surface everywhere for `mortar`, point everywhere for
+  /// `node_to_segment`).
+  std::vector<unsigned char> node_class;
+  /// The feature-edge segments (point_line_surface).
+  std::vector<LineSegment> segments;
+  /// Per slave face: the nodes without a surface multiplier (line and point nodes).
+  std::vector<mortar::NodeMask> face_removed;
 
   Index n_slave() const { return static_cast<Index>(slave_nodes.size()); }
   Index slave_local(Index global) const;
@@ -57,7 +76,8 @@ struct ContactSurfaces {
 };
 
 /// Builds the surfaces from face lists (global node ids); normal_mask all zero, edges from the
-/// faces for dual multipliers. Throws mortise::Error for unsupported face types.
+/// faces for dual multipliers, every node of class surface (formulation mortar). Throws
+/// mortise::Error for unsupported face types.
 ContactSurfaces make_contact_surfaces(std::vector<mortar::FaceNodes> slave_faces,
                                       std::vector<mortar::FaceNodes> master_faces,
                                       mortar::MultiplierKind kind,
@@ -74,8 +94,12 @@ struct ContactGeometryOptions {
 struct ContactGeometry {
   std::vector<double> D, gap;
   std::vector<Vec3> normal;
+  std::vector<Vec3> averaged_normal;  ///< the averaged slave normals (= normal at surface nodes)
   std::vector<TangentFrame> frame;
-  RowMatrix D_matrix;           ///< n_slave x n_slave (Ntilde columns), local
+  RowMatrix D_matrix;  ///< n_slave x n_slave (Ntilde columns), local
+  /// Line and point rows (point_line_surface, node_to_segment): n_slave x n_slave, columns in
+  /// the untransformed slave basis N.
+  RowMatrix D_feature;
   RowMatrix M;                  ///< n_slave x n_master, local
   std::vector<SparseRow> dgap;  ///< d gap_j / du (global dofs), flagged nodes
   /// dn_j/du and dt_j/du: for flagged nodes, per neighbour node m the 3x3 blocks (row =

@@ -1,11 +1,14 @@
 #include "mortise/contact/contact_interface.h"
 
+#include "mortise/contact/feature_coupling.h"
+
 #include <algorithm>
 #include <cmath>
 
 #include "mortise/base/error.h"
 #include "mortise/base/log.h"
 #include "mortise/fem/reference_cell.h"
+#include "mortise/mesh/surface_features.h"
 #include "mortise/mesh/topology.h"
 #include "mortise/mortar/nodal_normals.h"
 
@@ -33,6 +36,12 @@ ContactInterface::ContactInterface(const mesh::Mesh& mesh, const ContactSpec& sp
                 "contact interface '{}': condensation needs dual multipliers; use `solution: "
                 "saddle_point` with standard multipliers",
                 name_);
+  MORTISE_CHECK(spec.solution == solver::ConstraintSolution::saddle_point ||
+                    spec.settings.formulation != Formulation::point_line_surface,
+                "contact interface '{}': formulation point_line_surface needs `solution: "
+                "saddle_point` (the condensation of line and point multipliers is not "
+                "implemented yet)",
+                name_);
   std::vector<mortar::FaceNodes> slave = faces_of(mesh, spec.slave);
   std::vector<mortar::FaceNodes> master = faces_of(mesh, spec.master);
   MORTISE_CHECK(!slave.empty() && !master.empty(),
@@ -55,7 +64,31 @@ ContactInterface::ContactInterface(const mesh::Mesh& mesh, const ContactSpec& sp
   }
   const Index ns = surfaces_.n_slave();
   const double h = surfaces_.h;
+  setup_formulation(mesh, spec);
   c_n_ = spec.settings.c_n.value_or(spec.reference_modulus / h);
+  // Per class, c_n in the units of D_jj z_n / g_j: surface (D an area, z a pressure) c_n,
+  // line (D a length, z a line load) c_n h, point (D = 1, z a force) c_n h^2.
+  c_node_.resize(ns);
+  for (Index j = 0; j < ns; ++j) {
+    const int c = surfaces_.node_class[j];
+    c_node_[j] = c_n_ * (c == 3 ? h * h : c == 2 ? h : 1.0);
+  }
+  // Tributary areas int N_k dA (reference configuration).
+  tributary_.assign(ns, 0.0);
+  for (const mortar::FaceNodes& f : surfaces_.slave_faces) {
+    std::vector<double> xf;
+    for (Index n : f.node_ids())
+      xf.insert(xf.end(), &mesh.coordinates[3 * n], &mesh.coordinates[3 * n] + 3);
+    const fem::QuadratureRule& rule = mortar::face_rule(f.type);
+    std::array<double, fem::max_face_nodes> N{};
+    for (int q = 0; q < rule.n_points(); ++q) {
+      const double* xi = rule.points.data() + 2 * q;
+      fem::shape_values(f.type, xi, N.data());
+      const double w = rule.weights[q] * mortar::face_jacobian<double>(f.type, xf, xi);
+      for (int i = 0; i < f.n_nodes(); ++i)
+        tributary_[surfaces_.slave_local(f.nodes[i])] += w * N[i];
+    }
+  }
   initial_gap_ = spec.settings.initial_active_gap.value_or(1e-6 * h);
   const double radius = spec.settings.search_radius.value_or(h);
   const double max_penetration = spec.settings.max_initial_penetration.value_or(0.1 * h);
@@ -131,6 +164,53 @@ ContactInterface::ContactInterface(const mesh::Mesh& mesh, const ContactSpec& sp
   }
 }
 
+void ContactInterface::setup_formulation(const mesh::Mesh& mesh, const ContactSpec& spec) {
+  const Index ns = surfaces_.n_slave();
+  surfaces_.formulation = spec.settings.formulation;
+  if (surfaces_.formulation == Formulation::node_to_segment) {
+    surfaces_.node_class.assign(ns, static_cast<unsigned char>(MultiplierClass::point));
+    surfaces_.edges.clear();  // no surface multipliers: no basis transformation
+    return;
+  }
+  if (surfaces_.formulation != Formulation::point_line_surface) return;
+  mesh::FeatureOptions fo;
+  fo.angle_degrees = spec.settings.feature_angle;
+  fo.vertex_nodes = spec.vertex_nodes;
+  fo.edge_nodes = spec.edge_nodes;
+  fo.surface_nodes = spec.surface_nodes;
+  const mesh::SurfaceFeatures features = mesh::detect_features(mesh, surfaces_.slave_faces, fo);
+  for (Index j = 0; j < ns; ++j) {
+    const mesh::NodeClass c = features.class_of(surfaces_.slave_nodes[j]);
+    surfaces_.node_class[j] =
+        static_cast<unsigned char>(c == mesh::NodeClass::vertex ? MultiplierClass::point
+                                   : c == mesh::NodeClass::edge ? MultiplierClass::line
+                                                                : MultiplierClass::surface);
+  }
+  for (const mesh::FeatureEdge& e : features.edges) {
+    LineSegment seg;
+    seg.n_nodes = e.n_nodes;
+    for (int k = 0; k < e.n_nodes; ++k) seg.nodes[k] = surfaces_.slave_local(e.nodes[k]);
+    surfaces_.segments.push_back(seg);
+  }
+  surfaces_.face_removed.assign(surfaces_.slave_faces.size(), 0u);
+  for (std::size_t f = 0; f < surfaces_.slave_faces.size(); ++f) {
+    const mortar::FaceNodes& face = surfaces_.slave_faces[f];
+    for (int i = 0; i < face.n_nodes(); ++i)
+      if (surfaces_.node_class[surfaces_.slave_local(face.nodes[i])] >= 2)
+        surfaces_.face_removed[f] |= mortar::NodeMask{1} << i;
+  }
+  const std::array<Index, 4> n = class_counts();
+  log::info(
+      "  contact {}: point_line_surface: {} surface, {} line, {} point nodes, {} edge segments",
+      name_, n[1], n[2], n[3], surfaces_.segments.size());
+}
+
+std::array<Index, 4> ContactInterface::class_counts() const {
+  std::array<Index, 4> n{0, 0, 0, 0};
+  for (unsigned char c : surfaces_.node_class) ++n[c];
+  return n;
+}
+
 std::array<int, 3> ContactInterface::slots(Index j) const {
   // Prescribed components keep their own rows (the solver imposes them); the normal row goes to
   // the free component most aligned with the normal, the tangents to the rest (t1 first).
@@ -173,6 +253,7 @@ void ContactInterface::evaluate(std::span<const double> u, std::span<const doubl
   const ContactGeometry values = evaluate_contact(surfaces_, x, zero, none, axes_, options_);
   const double h = surfaces_.h;
   previous_active_ = active_;
+  const bool evaluated_before = evaluated_;
   for (Index j = 0; j < ns; ++j) {
     const double D = values.D[j];
     bool a = false;
@@ -185,18 +266,36 @@ void ContactInterface::evaluate(std::span<const double> u, std::span<const doubl
         // deciding on the sign of round-off made the active set cycle (bodies closing a gap
         // exactly at the end of a step). The band is 1e-10 of a pressure E* (= c_n h) on D_jj.
         const double zn = z_[j].dot(values.normal[j]);
-        const double ncp = D * zn - c_n_ * values.gap[j];
-        const double band = 1e-10 * c_n_ * h * D;
+        const double ncp = D * zn - c_node_[j] * values.gap[j];
+        const double band = 1e-10 * c_node_[j] * h * D;
         a = ncp > band || (previous_active_[j] && ncp >= -band);
       }
     }
     active_[j] = a ? 1 : 0;
   }
-  n_added_ = n_removed_ = 0;
+  n_added_ = n_removed_ = n_ignored_ = 0;
+  // The limit case (seed 4.9.1.2): line and point nodes often touch with gap and multiplier
+  // both zero, and their status may flip while the residuals converge; such flips (gap and
+  // nodal force both below 1e-8 of their scales) do not count as an active-set change.
+  double force_scale = 0.0;
+  for (Index j = 0; j < ns; ++j) force_scale = std::max(force_scale, z_[j].norm() * values.D[j]);
   for (Index j = 0; j < ns; ++j) {
-    if (active_[j] && !previous_active_[j]) ++n_added_;
-    if (!active_[j] && previous_active_[j]) ++n_removed_;
+    if (active_[j] == previous_active_[j]) continue;
+    const bool limit = evaluated_before && surfaces_.node_class[j] >= 2 &&
+                       std::abs(values.gap[j]) <= 1e-8 * h * values.D[j] &&
+                       z_[j].norm() * values.D[j] <= 1e-8 * force_scale;
+    if (limit) {
+      ++n_ignored_;
+    } else if (active_[j]) {
+      ++n_added_;
+    } else {
+      ++n_removed_;
+    }
   }
+  // Tangent frames of line and point nodes (master normals) need an axis not along the normal.
+  for (Index j = 0; j < ns; ++j)
+    if (surfaces_.node_class[j] >= 2 && std::abs(axes_[j].dot(values.normal[j])) > 0.9)
+      axes_[j] = reference_axis(values.normal[j]);
   changed_ = n_added_ + n_removed_ > 0;
   evaluated_ = true;
   if (log::level() >= log::Level::debug) {
@@ -213,9 +312,21 @@ void ContactInterface::evaluate(std::span<const double> u, std::span<const doubl
     log::debug(
         "    contact {}: {} of {} slave nodes active, min D {:.3e}, gap/D in [{:.3e}, {:.3e}]",
         name_, n_active, ns, min_D, min_gap, max_gap);
+    for (Index j = 0; j < ns; ++j)
+      if (active_[j] || previous_active_[j] || z_[j].squaredNorm() > 0 ||
+          (surfaces_.node_class[j] == 3 && values.D[j] > 0))
+        log::debug(
+            "      node {} class {} active {} D {:.6e} gap {:.6e} z ({:.6e} {:.6e} {:.6e}) n "
+            "({:.4f} "
+            "{:.4f} {:.4f}) x ({:.6f} {:.6f} {:.6f})",
+            surfaces_.slave_nodes[j], int(surfaces_.node_class[j]), int(active_[j]), values.D[j],
+            values.gap[j], z_[j][0], z_[j][1], z_[j][2], values.normal[j][0], values.normal[j][1],
+            values.normal[j][2], x[3 * surfaces_.slave_nodes[j]],
+            x[3 * surfaces_.slave_nodes[j] + 1], x[3 * surfaces_.slave_nodes[j] + 2]);
   }
   // Pass 2: linearisation of the active nodes (and K_c at the current multipliers).
   geometry_ = evaluate_contact(surfaces_, x, z_, active_, axes_, options_);
+  last_x_ = std::move(x);
 }
 
 void ContactInterface::condensation(RowOperator& out) const {
@@ -246,8 +357,8 @@ void ContactInterface::condensation(RowOperator& out) const {
     const Index rn = dof(j, slot[0]);
     out.dL.emplace_back(rn, rn, -1.0);
     for (std::size_t k = 0; k < g.dgap[j].dof.size(); ++k)
-      out.E.emplace_back(rn, g.dgap[j].dof[k], c_n_ * g.dgap[j].value[k]);
-    out.e.emplace_back(rn, c_n_ * g.gap[j]);
+      out.E.emplace_back(rn, g.dgap[j].dof[k], c_node_[j] * g.dgap[j].value[k]);
+    out.e.emplace_back(rn, c_node_[j] * g.gap[j]);
     // Tangential rows: t . W - D z . dt dd = -t . W(R).
     for (int a = 1; a <= 2; ++a) {
       const int c_slot = slot[a];
@@ -330,6 +441,8 @@ void ContactInterface::saddle_blocks(SaddleBlocks& out) const {
         add_force(surfaces_.slave_nodes[e.vertex[1]], j, c);
       }
     }
+    for (RowMatrix::InnerIterator it(g.D_feature, j); it; ++it)
+      add_force(surfaces_.slave_nodes[it.col()], j, it.value());
     for (RowMatrix::InnerIterator it(g.M, j); it; ++it)
       add_force(surfaces_.master_nodes[it.col()], j, -it.value());
     const double h = surfaces_.h;
@@ -342,8 +455,8 @@ void ContactInterface::saddle_blocks(SaddleBlocks& out) const {
       continue;
     }
     for (std::size_t k = 0; k < g.dgap[j].dof.size(); ++k)
-      out.Cu.emplace_back(3 * j, g.dgap[j].dof[k], c_n_ * g.dgap[j].value[k]);
-    out.r_z[3 * j] = c_n_ * g.gap[j];
+      out.Cu.emplace_back(3 * j, g.dgap[j].dof[k], c_node_[j] * g.dgap[j].value[k]);
+    out.r_z[3 * j] = c_node_[j] * g.gap[j];
     for (int a = 1; a <= 2; ++a) {
       const Vec3& t = a == 1 ? g.frame[j].t1 : g.frame[j].t2;
       for (int c = 0; c < 3; ++c)
@@ -364,11 +477,15 @@ ContactInterface::ActiveSetChange ContactInterface::last_change() const {
   for (char a : active_) c.n_active += a;
   c.added = n_added_;
   c.removed = n_removed_;
+  c.ignored = n_ignored_;
   return c;
 }
 
 std::string ContactInterface::note() const {
   const ActiveSetChange c = last_change();
+  if (c.ignored > 0)
+    return fmt::format("{}: active {} (+{}/-{}, {} limit-case flips ignored)", name_, c.n_active,
+                       c.added, c.removed, c.ignored);
   return fmt::format("{}: active {} (+{}/-{})", name_, c.n_active, c.added, c.removed);
 }
 
@@ -408,6 +525,28 @@ ContactState ContactInterface::state() const {
     }
   for (Index k = 0; k < ns; ++k)
     s.traction[k] = column[k] > 1e-10 * h * h ? Vec3(s.traction[k] / column[k]) : Vec3::Zero();
+  // Line multipliers: nodal force over the tributary length; point multipliers: the force.
+  s.multiplier_class = surfaces_.node_class;
+  s.line_traction.assign(ns, Vec3::Zero());
+  s.point_force.assign(ns, Vec3::Zero());
+  std::vector<double> length(ns, 0.0);
+  for (Index j = 0; j < ns; ++j) {
+    const int c = surfaces_.node_class[j];
+    if (c == 3) {
+      s.point_force[j] = z_[j];
+      if (surfaces_.formulation == Formulation::node_to_segment && tributary_[j] > 0)
+        s.traction[j] = z_[j] / tributary_[j];
+      continue;
+    }
+    if (c != 2) continue;
+    for (RowMatrix::InnerIterator it(g.D_feature, j); it; ++it) {
+      s.line_traction[it.col()] += it.value() * z_[j];
+      length[it.col()] += it.value();
+    }
+  }
+  for (Index k = 0; k < ns; ++k)
+    s.line_traction[k] =
+        length[k] > 1e-10 * h ? Vec3(s.line_traction[k] / length[k]) : Vec3::Zero();
   SaddleBlocks forces;
   saddle_blocks(forces);  // the force entries (B^T z) are what is needed here
   std::vector<Vec3> nodal(mesh_.n_nodes(), Vec3::Zero());
@@ -427,7 +566,12 @@ ContactState ContactInterface::state() const {
       ++s.n_active;
       s.max_penetration = std::max(s.max_penetration, -s.normal_gap[j]);
     }
+    if (s.covered[j] && surfaces_.node_class[j] >= 2)
+      s.max_feature_penetration = std::max(s.max_feature_penetration, -s.normal_gap[j]);
   }
+  if (!last_x_.empty())
+    for (double d : signed_distances(surfaces_, last_x_, options_.points.search.gap))
+      if (std::isfinite(d)) s.max_node_penetration = std::max(s.max_node_penetration, -d);
   return s;
 }
 

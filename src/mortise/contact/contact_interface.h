@@ -37,7 +37,9 @@ struct ContactSpec {
   solver::ConstraintSolution solution = solver::ConstraintSolution::condensation;
   ContactSettings settings;
   double reference_modulus = 1.0;  ///< for the default c_n = E / h
-  int integration_degree = 0;      ///< 0 = the exact degree for flat faces
+  /// point_line_surface: nodes forced into a class (global ids; override feature detection).
+  std::vector<Index> vertex_nodes, edge_nodes, surface_nodes;
+  int integration_degree = 0;  ///< 0 = the exact degree for flat faces
 };
 
 /// K_sys = K^ + dL K^ + E,  R_sys = R^ + dL R^ + e  (global dofs; rows replaced by setting
@@ -62,8 +64,14 @@ struct SaddleBlocks {
 struct ContactState {
   std::vector<Index> slave_nodes;  ///< global
   std::vector<Vec3> multiplier;    ///< z per slave node
-  std::vector<Vec3> traction;      ///< nodal contact force / tributary area (post-processed)
-  std::vector<Vec3> slave_force;   ///< nodal contact force on the slave nodes (D^N^T z)
+  /// Surface multipliers: (D^T z)_k / sum_j D_jk, the nodal force of the surface multipliers over
+  /// the node's tributary area (constant pressure -> the pressure at every node, edge and vertex
+  /// nodes included); node_to_segment: the nodal force over the tributary area.
+  std::vector<Vec3> traction;
+  std::vector<Vec3> line_traction;  ///< line multipliers: nodal force / tributary edge length
+  std::vector<Vec3> point_force;    ///< point multipliers: the nodal force (vertex nodes)
+  std::vector<unsigned char> multiplier_class;  ///< MultiplierClass per slave node
+  std::vector<Vec3> slave_force;  ///< nodal contact force on the slave nodes (D^N^T z)
   std::vector<double> weighted_gap;
   std::vector<double> normal_gap;  ///< weighted gap / D_jj (a length; 0 if uncovered)
   std::vector<Vec3> normal;        ///< unit nodal normal (outward from the slave body)
@@ -73,6 +81,11 @@ struct ContactState {
   Vec3 total_master_force = Vec3::Zero();
   Index n_active = 0;
   double max_penetration = 0;  ///< largest -normal_gap over the active nodes (>= 0)
+  /// Largest -normal_gap over the covered line and point nodes, active or not (>= 0).
+  double max_feature_penetration = 0;
+  /// Largest penetration of a slave NODE into the master surface (its signed distance along the
+  /// master normal at its closest point), whatever the formulation enforces (>= 0).
+  double max_node_penetration = 0;
 };
 
 class ContactInterface {
@@ -93,6 +106,9 @@ class ContactInterface {
     return solution_ == solver::ConstraintSolution::saddle_point ? 3 * n_slave() : 0;
   }
   double c_n() const { return c_n_; }
+  contact::Formulation formulation() const { return surfaces_.formulation; }
+  /// Slave nodes per MultiplierClass (index 1 surface, 2 line, 3 point).
+  std::array<Index, 4> class_counts() const;
 
   /// Evaluates the geometry at displacements u (3 per mesh node) and decides the active set.
   /// `z_unknowns`: the current multipliers when they are unknowns (saddle point), else empty.
@@ -112,6 +128,9 @@ class ContactInterface {
   struct ActiveSetChange {
     Index n_active = 0;
     int added = 0, removed = 0;
+    /// Changes ignored by the convergence test: nodes whose gap and multiplier both vanish (the
+    /// limit case of point and line multipliers, docs/contact.md).
+    int ignored = 0;
   };
   ActiveSetChange last_change() const;
   std::string note() const;
@@ -128,6 +147,8 @@ class ContactInterface {
   ContactGeometryOptions options_;
   const mesh::Mesh& mesh_;
   double c_n_ = 1.0;
+  std::vector<double> c_node_;     ///< c_n scaled per multiplier class (units of D z / gap)
+  std::vector<double> tributary_;  ///< per slave node: int N_k dA (reference), for NTS tractions
   double initial_gap_ = 0.0;
   std::vector<unsigned char> prescribed_;  ///< per slave node: prescribed components
   std::vector<Vec3> axes_;                 ///< per slave node: tangent frame reference axis
@@ -137,9 +158,12 @@ class ContactInterface {
   std::vector<char> active_, previous_active_, committed_active_;
   bool evaluated_ = false, committed_evaluated_ = false;
   bool changed_ = false;
-  int n_added_ = 0, n_removed_ = 0;
+  int n_added_ = 0, n_removed_ = 0, n_ignored_ = 0;
   ContactGeometry geometry_;
+  std::vector<double> last_x_;  ///< coordinates of the last evaluation
 
+  /// Multiplier classes, feature segments and the modification masks of the formulation.
+  void setup_formulation(const mesh::Mesh& mesh, const ContactSpec& spec);
   /// Slot order (normal, t1, t2) of slave node j's three rows.
   std::array<int, 3> slots(Index j) const;
 };

@@ -2,11 +2,39 @@
 // Settings of one frictionless contact interface (input: `interfaces[i]` with `type: contact`;
 // docs/input.md). Lengths are in the mesh's units; `h` is the mean edge length of the slave
 // faces.
+#include <array>
 #include <optional>
+#include <string_view>
 
 namespace mortise::contact {
 
+/// How a contact interface discretises the contact constraint (input: `formulation`;
+/// docs/contact.md).
+enum class Formulation : unsigned char {
+  mortar,              ///< surface multipliers at every slave node (classical mortar)
+  point_line_surface,  ///< vertex, edge and surface nodes with point, line, surface multipliers
+  node_to_segment,     ///< every slave node a point multiplier (single-pass node-to-segment)
+};
+inline constexpr std::array all_formulations = {
+    Formulation::mortar, Formulation::point_line_surface, Formulation::node_to_segment};
+/// Input names: "mortar", "point_line_surface", "node_to_segment".
+inline std::string_view name(Formulation f) {
+  switch (f) {
+    case Formulation::mortar:
+      return "mortar";
+    case Formulation::point_line_surface:
+      return "point_line_surface";
+    case Formulation::node_to_segment:
+      return "node_to_segment";
+  }
+  return "?";
+}
+
 struct ContactSettings {
+  Formulation formulation = Formulation::mortar;
+  /// point_line_surface: a slave edge is a feature edge where the normals of the two boundary
+  /// faces meeting there differ by more than this angle (degrees).
+  double feature_angle = 45.0;
   /// Complementarity constant of the NCP function C_j = D_jj z_n - max(0, D_jj z_n - c_n g_j)
   /// (units stress / length). It changes the path of the semi-smooth Newton method, not the
   /// solution. Default: E* / h with the contact modulus E* = (1/E_s + 1/E_m)^-1 of the two

@@ -761,7 +761,8 @@ InterfaceConfig parse_interface(const YamlNode& node, std::size_t index, const C
   if (kind == InterfaceKind::tying) {
     for (const char* k : {"crosspoints", "no_multiplier", "search_margin"}) keys.emplace_back(k);
   } else {
-    for (const char* k : {"c_n", "initial_active_gap", "search_radius", "max_initial_penetration"})
+    for (const char* k : {"c_n", "initial_active_gap", "search_radius", "max_initial_penetration",
+                          "formulation", "features"})
       keys.emplace_back(k);
   }
   const YamlMap map(node, keys,
@@ -786,11 +787,20 @@ InterfaceConfig parse_interface(const YamlNode& node, std::size_t index, const C
                               iface.name, m.name));
   if (auto m = map.get("multiplier"))
     iface.multiplier = m->as_enum(mortar::all_multiplier_kinds, "multiplier space");
-  iface.solution = iface.multiplier == mortar::MultiplierKind::dual
-                       ? solver::ConstraintSolution::condensation
-                       : solver::ConstraintSolution::saddle_point;
+  if (kind == InterfaceKind::contact)
+    if (auto f = map.get("formulation"))
+      iface.contact.formulation = f->as_enum(contact::all_formulations, "contact formulation");
+  const bool plain_dual = iface.multiplier == mortar::MultiplierKind::dual &&
+                          iface.contact.formulation != contact::Formulation::point_line_surface;
+  iface.solution = plain_dual ? solver::ConstraintSolution::condensation
+                              : solver::ConstraintSolution::saddle_point;
   if (auto s = map.get("solution")) {
     iface.solution = s->as_enum(solver::all_constraint_solutions, "solution");
+    if (iface.solution == solver::ConstraintSolution::condensation &&
+        iface.contact.formulation == contact::Formulation::point_line_surface)
+      s->error(
+          "formulation point_line_surface needs 'saddle_point' (the condensation of line and "
+          "point multipliers is not implemented yet)");
     if (iface.solution == solver::ConstraintSolution::condensation &&
         iface.multiplier == mortar::MultiplierKind::standard)
       s->error(
@@ -817,6 +827,24 @@ InterfaceConfig parse_interface(const YamlNode& node, std::size_t index, const C
     if (map.has("search_radius")) c.search_radius = positive_length(map, "search_radius");
     if (map.has("max_initial_penetration"))
       c.max_initial_penetration = non_negative(map, "max_initial_penetration", 0.0);
+    if (auto features = map.get("features")) {
+      if (c.formulation != contact::Formulation::point_line_surface)
+        features->error(
+            "'features' applies to 'formulation: point_line_surface' only (this interface uses "
+            "'" +
+            std::string(contact::name(c.formulation)) + "')");
+      const YamlMap fm(*features, {"angle", "vertex_nodes", "edge_nodes", "surface_nodes"},
+                       "feature settings");
+      if (fm.has("angle")) {
+        c.feature_angle = fm.get_double("angle", c.feature_angle);
+        if (!(c.feature_angle > 0.0 && c.feature_angle < 180.0))
+          fm.get("angle")->error(
+              fmt::format("feature angle must lie in (0, 180) degrees, got {}", c.feature_angle));
+      }
+      if (auto v = fm.get("vertex_nodes")) iface.vertex_nodes = parse_set_list(*v, context);
+      if (auto e = fm.get("edge_nodes")) iface.edge_nodes = parse_set_list(*e, context);
+      if (auto sn = fm.get("surface_nodes")) iface.surface_nodes = parse_set_list(*sn, context);
+    }
   }
   return iface;
 }

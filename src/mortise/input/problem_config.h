@@ -220,6 +220,8 @@ struct InterfaceConfig {
   double search_margin = 0.1;            ///< tying: accepted gap, x the face size
   // contact
   contact::ContactSettings contact;
+  /// point_line_surface: node/side sets whose nodes are forced into a multiplier class.
+  std::vector<Reference> vertex_nodes, edge_nodes, surface_nodes;
 };
 
 // ---------------------------------------------------------------------------------------------

@@ -52,6 +52,12 @@ Face<double> face_values(const Face<T>& f) {
   return out;
 }
 
+/// The double values of a vector.
+template <typename T>
+Vec3 vec_values(const Vec3T<T>& v) {
+  return Vec3(value_of(v[0]), value_of(v[1]), value_of(v[2]));
+}
+
 /// An AD face whose coordinate (node i, component c) is variable offset + 3 i + c of
 /// n_derivatives (see ad.h for the slave-then-master convention).
 Face<AD> seed_face(const Face<double>& f, int offset, int n_derivatives);

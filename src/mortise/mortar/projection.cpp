@@ -12,15 +12,6 @@
 
 namespace mortise::mortar {
 
-namespace {
-
-template <typename T>
-Vec3 vec_values(const Vec3T<T>& v) {
-  return Vec3(value_of(v[0]), value_of(v[1]), value_of(v[2]));
-}
-
-}  // namespace
-
 template <typename T>
 AuxiliaryPlane<T> make_plane(const Vec3T<T>& centre, const Vec3T<T>& normal,
                              const Vec3T<T>& first_direction) {

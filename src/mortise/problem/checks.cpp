@@ -114,8 +114,10 @@ CheckResult evaluate_check(const input::Check& check, const CheckContext& ctx) {
                                    ? std::string()
                                    : std::string(input::name(check.component)) + " ";
       if (check.quantity == input::CheckQuantity::contact_traction) {
+        // Active nodes, and the covered line and point nodes: their surface-multiplier traction
+        // is defined whether or not their own multiplier is active (the limit case).
         for (std::size_t j = 0; j < s.slave_nodes.size(); ++j) {
-          if (!s.active[j]) continue;
+          if (!s.active[j] && !(s.covered[j] && s.multiplier_class[j] >= 2)) continue;
           values.push_back(check.component == input::CheckComponent::normal
                                ? s.traction[j].dot(s.normal[j])
                                : vector_component(s.traction[j].data(), check.component));

@@ -132,7 +132,9 @@ void InterfaceOutput::write(double time, std::span<const double> u,
                   system_.contact_interfaces()[c]->name());
     const std::vector<double> d = displacement(s);
     const std::vector<double> z = flatten(st.multiplier), traction = flatten(st.traction),
-                              normal = flatten(st.normal), force = flatten(st.slave_force);
+                              normal = flatten(st.normal), force = flatten(st.slave_force),
+                              line = flatten(st.line_traction), point = flatten(st.point_force);
+    const std::vector<std::int32_t> classes(st.multiplier_class.begin(), st.multiplier_class.end());
     std::vector<double> pressure(s.nodes.size());
     std::vector<std::int32_t> status(s.nodes.size());
     for (std::size_t j = 0; j < s.nodes.size(); ++j) {
@@ -149,6 +151,9 @@ void InterfaceOutput::write(double time, std::span<const double> u,
         output::point_field("normal_gap", 1, std::span<const double>(st.normal_gap)),
         output::point_field("contact_status", 1, std::span<const std::int32_t>(status)),
         output::point_field("contact_force", 3, std::span<const double>(force)),
+        output::point_field("multiplier_class", 1, std::span<const std::int32_t>(classes)),
+        output::point_field("line_traction", 3, std::span<const double>(line)),
+        output::point_field("point_force", 3, std::span<const double>(point)),
     };
     s.writer->write_step(time, s.mesh, fields);
   }

@@ -104,6 +104,13 @@ InterfaceSystem::InterfaceSystem(const input::ProblemConfig& config, const mesh:
     spec.solution = ic.solution;
     spec.settings = ic.contact;
     spec.integration_degree = ic.integration_degree;
+    for (const auto& [refs, out] : {std::pair{&ic.vertex_nodes, &spec.vertex_nodes},
+                                    std::pair{&ic.edge_nodes, &spec.edge_nodes},
+                                    std::pair{&ic.surface_nodes, &spec.surface_nodes}})
+      for (const input::Reference& r : *refs) {
+        const auto nodes = nodes_of_set(mesh, r);
+        out->insert(out->end(), nodes.begin(), nodes.end());
+      }
     // The contact modulus E* = (1/E_s + 1/E_m)^-1 of the two sides (each side's largest
     // modulus): dominated by the softer body, whose surface sets how far a pressure moves it.
     double side_modulus[2] = {0.0, 0.0};

@@ -207,12 +207,40 @@ nlohmann::json vec_json(const Vec3& v) {
 
 /// A contact interface at a converged step.
 nlohmann::json contact_json(const contact::ContactInterface& ci, const contact::ContactState& s) {
+  // Normal traction range over the active nodes: surface traction, and line traction at the
+  // active line nodes (null when there are none).
+  double t_min = INFINITY, t_max = -INFINITY, l_min = INFINITY, l_max = -INFINITY;
+  for (std::size_t j = 0; j < s.slave_nodes.size(); ++j) {
+    if (!s.active[j]) continue;
+    const double t = s.traction[j].dot(s.normal[j]);
+    t_min = std::min(t_min, t);
+    t_max = std::max(t_max, t);
+    if (s.multiplier_class[j] == 2) {
+      const double l = s.line_traction[j].dot(s.normal[j]);
+      l_min = std::min(l_min, l);
+      l_max = std::max(l_max, l);
+    }
+  }
+  const auto finite = [](double v) {
+    return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
+  };
+  const std::array<Index, 4> n = ci.class_counts();
   return {{"name", ci.name()},
+          {"formulation", std::string(contact::name(ci.formulation()))},
           {"slave_nodes", s.slave_nodes.size()},
+          {"surface_nodes", n[1]},
+          {"line_nodes", n[2]},
+          {"point_nodes", n[3]},
           {"active_nodes", s.n_active},
           {"slave_contact_force", vec_json(s.total_slave_force)},
           {"master_contact_force", vec_json(s.total_master_force)},
           {"max_penetration", s.max_penetration},
+          {"max_feature_penetration", s.max_feature_penetration},
+          {"max_node_penetration", s.max_node_penetration},
+          {"traction_min", finite(t_min)},
+          {"traction_max", finite(t_max)},
+          {"line_traction_min", finite(l_min)},
+          {"line_traction_max", finite(l_max)},
           {"c_n", ci.c_n()}};
 }
 

@@ -1,0 +1,270 @@
+// Point-to-segment and line-to-segment couplings (contact/feature_coupling.h): exact values on
+// flat touching and lifted patches, and the linearisation (weighted gaps, the line and point
+// nodes' normals, and K_c) against central finite differences on distorted, partly covered,
+// non-matching patches of every face type, with dual and standard multipliers.
+#include "mortise/contact/feature_coupling.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "../mortar/test_surfaces.h"
+#include "mortise/fem/quadrature.h"
+#include "mortise/mesh/topology.h"
+
+namespace mortise::contact {
+namespace {
+
+using fem::CellType;
+
+struct Patch {
+  std::vector<double> x;
+  ContactSurfaces surfaces;
+};
+
+/// Marks the rim of the slave patch as feature edges: rim corner nodes that belong to a single
+/// face are point nodes, the other rim nodes line nodes (node_to_segment: every node a point).
+void set_classes(ContactSurfaces& s, Formulation formulation) {
+  s.formulation = formulation;
+  const Index ns = s.n_slave();
+  if (formulation == Formulation::node_to_segment) {
+    s.node_class.assign(ns, 3);
+    s.edges.clear();
+    return;
+  }
+  std::vector<int> faces_of(ns, 0);
+  for (const auto& f : s.slave_faces)
+    for (int i = 0; i < fem::n_vertices(f.type); ++i) ++faces_of[s.slave_local(f.nodes[i])];
+  s.node_class.assign(ns, 1);
+  s.segments.clear();
+  for (const mesh::SurfaceEdge& e : mesh::surface_edges(s.slave_faces)) {
+    if (e.n_faces != 1) continue;
+    LineSegment seg;
+    seg.n_nodes = e.n_nodes;
+    for (int k = 0; k < e.n_nodes; ++k) {
+      seg.nodes[k] = s.slave_local(e.nodes[k]);
+      s.node_class[seg.nodes[k]] = 2;
+    }
+    s.segments.push_back(seg);
+  }
+  for (const auto& seg : s.segments)
+    for (int k = 0; k < 2; ++k)
+      if (faces_of[seg.nodes[k]] == 1) s.node_class[seg.nodes[k]] = 3;
+  s.face_removed.assign(s.slave_faces.size(), 0u);
+  for (std::size_t f = 0; f < s.slave_faces.size(); ++f)
+    for (int i = 0; i < s.slave_faces[f].n_nodes(); ++i)
+      if (s.node_class[s.slave_local(s.slave_faces[f].nodes[i])] >= 2)
+        s.face_removed[f] |= mortar::NodeMask{1} << i;
+}
+
+Patch make_patch(CellType slave_type, CellType master_type, int n, int m, double shift, double gap,
+                 double bump, mortar::MultiplierKind kind, Formulation formulation) {
+  mortar::testing::Surface s = mortar::testing::grid_surface(slave_type, n, n, 0.25, 11, 0.0);
+  mortar::testing::Surface t =
+      mortar::testing::grid_surface(master_type, m, m, 0.25, 12, gap, true);
+  for (std::size_t i = 0; i < s.coordinates.size(); i += 3) {
+    const double u = s.coordinates[i], v = s.coordinates[i + 1];
+    s.coordinates[i + 2] += bump * std::sin(3.1 * u + 0.4) * std::cos(2.3 * v);
+  }
+  for (std::size_t i = 0; i < t.coordinates.size(); i += 3) {
+    const double u = t.coordinates[i], v = t.coordinates[i + 1];
+    t.coordinates[i] += shift;
+    t.coordinates[i + 1] += 0.7 * shift;
+    t.coordinates[i + 2] += 0.7 * bump * std::cos(2.7 * u) * std::sin(1.9 * v + 0.3);
+  }
+  Patch p;
+  p.x = s.coordinates;
+  const Index offset = static_cast<Index>(p.x.size() / 3);
+  p.x.insert(p.x.end(), t.coordinates.begin(), t.coordinates.end());
+  for (auto& f : t.faces)
+    for (int i = 0; i < f.n_nodes(); ++i) f.nodes[i] += offset;
+  p.surfaces = make_contact_surfaces(s.faces, t.faces, kind, p.x);
+  set_classes(p.surfaces, formulation);
+  return p;
+}
+
+ContactGeometryOptions options_for(const ContactSurfaces& s) {
+  ContactGeometryOptions o;
+  o.points.segment.degree = mortar::exact_cell_degree(s.slave_faces, s.master_faces);
+  o.points.search.gap = 0.5;
+  return o;
+}
+
+/// Contact force D^N^T z + D_feature^T z - M^T z per global dof.
+std::vector<double> contact_force(const Patch& p, const ContactGeometry& g,
+                                  const std::vector<Vec3>& z) {
+  const ContactSurfaces& s = p.surfaces;
+  std::vector<double> f(p.x.size(), 0.0);
+  std::vector<double> scale(s.n_slave(), 1.0);
+  std::vector<int> edge_of(s.n_slave(), -1);
+  for (std::size_t e = 0; e < s.edges.size(); ++e) {
+    scale[s.edges[e].mid] = 1.0 / (1.0 - 2.0 * s.edges[e].alpha);
+    edge_of[s.edges[e].mid] = static_cast<int>(e);
+  }
+  for (Index j = 0; j < s.n_slave(); ++j) {
+    for (RowMatrix::InnerIterator it(g.D_matrix, j); it; ++it) {
+      const Index i = it.col();
+      for (int c = 0; c < 3; ++c) f[3 * s.slave_nodes[i] + c] += it.value() * scale[i] * z[j][c];
+      if (edge_of[i] >= 0) {
+        const auto& e = s.edges[edge_of[i]];
+        const double w = -it.value() * e.alpha / (1.0 - 2.0 * e.alpha);
+        for (Index v : e.vertex)
+          for (int c = 0; c < 3; ++c) f[3 * s.slave_nodes[v] + c] += w * z[j][c];
+      }
+    }
+    for (RowMatrix::InnerIterator it(g.D_feature, j); it; ++it)
+      for (int c = 0; c < 3; ++c) f[3 * s.slave_nodes[it.col()] + c] += it.value() * z[j][c];
+    for (RowMatrix::InnerIterator it(g.M, j); it; ++it)
+      for (int c = 0; c < 3; ++c) f[3 * s.master_nodes[it.col()] + c] -= it.value() * z[j][c];
+  }
+  return f;
+}
+
+struct Case {
+  CellType slave, master;
+  mortar::MultiplierKind kind;
+  Formulation formulation;
+};
+
+class FeatureCouplingCase : public ::testing::TestWithParam<Case> {};
+
+// Flat parallel patches, the master covering the slave: line rows sum to the covered edge
+// length (sum_j D_jk over a segment = its length, M rows sum to D rows), point rows D = 1 and
+// M_jl = N_l (sum 1); every gap is the lift times the row's D; normals of line and point nodes
+// are the master's (-n_master = +z here). Sum of all D (surface + line + point) and M agree.
+TEST_P(FeatureCouplingCase, ExactOnFlatPatches) {
+  const Case c = GetParam();
+  for (double lift : {0.0, 0.05}) {
+    Patch p = make_patch(c.slave, c.master, 3, 4, 0.0, lift, 0.0, c.kind, c.formulation);
+    const ContactSurfaces& s = p.surfaces;
+    const Index ns = s.n_slave();
+    // Enlarge the (flat) master about the patch centre so that it covers the slave.
+    for (Index m : s.master_nodes)
+      for (int k = 0; k < 2; ++k) p.x[3 * m + k] = 0.5 + 1.4 * (p.x[3 * m + k] - 0.5);
+    const ContactGeometry g =
+        evaluate_contact(s, p.x, std::vector<Vec3>(ns, Vec3::Zero()), std::vector<char>(ns, 0),
+                         std::vector<Vec3>(ns, Vec3::UnitX()), options_for(s));
+    double rim_length = 0.0;  // arc length of the segments (10-point Gauss)
+    const fem::QuadratureRule& rule = fem::gauss_legendre(10);
+    for (const LineSegment& seg : s.segments)
+      for (int q = 0; q < rule.n_points(); ++q) {
+        const double e = rule.points[q];
+        const double dN2[2] = {-0.5, 0.5};
+        const double dN3[3] = {e - 0.5, e + 0.5, -2.0 * e};
+        Vec3 dx = Vec3::Zero();
+        for (int k = 0; k < seg.n_nodes; ++k)
+          dx += (seg.n_nodes == 2 ? dN2[k] : dN3[k]) *
+                Eigen::Map<const Vec3>(&p.x[3 * s.slave_nodes[seg.nodes[k]]]);
+        rim_length += rule.weights[q] * dx.norm();
+      }
+    double line_D = 0.0, line_M = 0.0;
+    for (Index j = 0; j < ns; ++j) {
+      const double d_row = g.D_matrix.row(j).sum() + g.D_feature.row(j).sum();
+      EXPECT_NEAR(g.gap[j], lift * d_row, 1e-13) << "node " << j;
+      if (s.node_class[j] == 3) {
+        EXPECT_NEAR(g.D_feature.coeff(j, j), 1.0, 1e-15);
+        EXPECT_NEAR(g.M.row(j).sum(), 1.0, 1e-13);
+      }
+      if (s.node_class[j] >= 2) {
+        EXPECT_NEAR(g.normal[j].z(), 1.0, 1e-13) << "node " << j;
+      }
+      if (s.node_class[j] == 2) {
+        line_D += g.D_feature.row(j).sum();
+        line_M += g.M.row(j).sum();
+      }
+    }
+    EXPECT_NEAR(line_M, line_D, 1e-12);
+    if (c.formulation == Formulation::point_line_surface) {
+      // The segments' functions (point nodes' parts given to the line nodes) sum to 1 along the
+      // rim, whose length is the line rows' total.
+      EXPECT_NEAR(line_D, rim_length, 1e-12);
+    }
+  }
+}
+
+// dgap, the line/point normals and K_c against central differences, on a partly covered,
+// distorted, bumpy configuration (every node linearised, random multipliers).
+TEST_P(FeatureCouplingCase, LinearisationMatchesFiniteDifferences) {
+  const Case c = GetParam();
+  Patch p = make_patch(c.slave, c.master, 3, 4, 0.2137, 0.013, 0.03, c.kind, c.formulation);
+  const ContactSurfaces& s = p.surfaces;
+  const Index ns = s.n_slave();
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> d(-1.0, 1.0);
+  std::vector<Vec3> z(ns);
+  for (Vec3& v : z) v = Vec3(d(rng), d(rng), 1.0 + d(rng));
+  const std::vector<char> all(ns, 1);
+  const ContactGeometryOptions options = options_for(s);
+  const std::vector<Vec3> axes(ns, Vec3::UnitX());
+  const ContactGeometry g = evaluate_contact(s, p.x, z, all, axes, options);
+  Index n_feature_rows = 0;
+  for (Index j = 0; j < ns; ++j) n_feature_rows += g.D_feature.row(j).nonZeros() > 0;
+  ASSERT_GT(n_feature_rows, 2);
+  const Index n = static_cast<Index>(p.x.size());
+  Eigen::MatrixXd dgap = Eigen::MatrixXd::Zero(ns, n), Kc = Eigen::MatrixXd::Zero(n, n);
+  Eigen::MatrixXd dn = Eigen::MatrixXd::Zero(3 * ns, n);
+  for (Index j = 0; j < ns; ++j) {
+    for (std::size_t k = 0; k < g.dgap[j].dof.size(); ++k)
+      dgap(j, g.dgap[j].dof[k]) += g.dgap[j].value[k];
+    if (s.node_class[j] < 2) continue;
+    for (const auto& b : g.dframe[j])
+      for (int r = 0; r < 3; ++r)
+        for (int col = 0; col < 3; ++col) dn(3 * j + r, 3 * b.node + col) += b.dn(r, col);
+  }
+  for (const Triplet& t : g.K_c) Kc(t.row(), t.col()) += t.value();
+  Eigen::MatrixXd dgap_fd(ns, n), Kc_fd(n, n), dn_fd = Eigen::MatrixXd::Zero(3 * ns, n);
+  const double h = 1e-6;
+  const std::vector<char> none(ns, 0);
+  const std::vector<Vec3> no_z(ns, Vec3::Zero());
+  for (Index k = 0; k < n; ++k) {
+    std::vector<double> xp = p.x, xm = p.x;
+    xp[k] += h;
+    xm[k] -= h;
+    const ContactGeometry gp = evaluate_contact(s, xp, no_z, none, axes, options);
+    const ContactGeometry gm = evaluate_contact(s, xm, no_z, none, axes, options);
+    for (Index j = 0; j < ns; ++j) {
+      dgap_fd(j, k) = (gp.gap[j] - gm.gap[j]) / (2 * h);
+      if (s.node_class[j] >= 2)
+        for (int r = 0; r < 3; ++r)
+          dn_fd(3 * j + r, k) = (gp.normal[j][r] - gm.normal[j][r]) / (2 * h);
+    }
+    const std::vector<double> fp = contact_force(p, gp, z), fm = contact_force(p, gm, z);
+    for (Index i = 0; i < n; ++i) Kc_fd(i, k) = (fp[i] - fm[i]) / (2 * h);
+  }
+  const double gap_error = (dgap - dgap_fd).cwiseAbs().maxCoeff() / dgap_fd.cwiseAbs().maxCoeff();
+  const double kc_error = (Kc - Kc_fd).cwiseAbs().maxCoeff() / Kc_fd.cwiseAbs().maxCoeff();
+  const double dn_error = (dn - dn_fd).cwiseAbs().maxCoeff() / dn_fd.cwiseAbs().maxCoeff();
+  EXPECT_LT(gap_error, 1e-6);
+  EXPECT_LT(kc_error, 1e-6);
+  EXPECT_LT(dn_error, 1e-6);
+  std::printf("%s on %s (%s): |dgap - fd| %.2e, |K_c - fd| %.2e, |dn - fd| %.2e\n",
+              std::string(fem::name(c.slave)).c_str(), std::string(fem::name(c.master)).c_str(),
+              std::string(name(c.formulation)).c_str(), gap_error, kc_error, dn_error);
+}
+
+constexpr auto dual = mortar::MultiplierKind::dual;
+constexpr auto standard = mortar::MultiplierKind::standard;
+constexpr auto pls = Formulation::point_line_surface;
+constexpr auto nts = Formulation::node_to_segment;
+
+INSTANTIATE_TEST_SUITE_P(Faces, FeatureCouplingCase,
+                         ::testing::Values(Case{CellType::tri3, CellType::tri3, dual, pls},
+                                           Case{CellType::quad4, CellType::quad4, dual, pls},
+                                           Case{CellType::tri6, CellType::tri6, dual, pls},
+                                           Case{CellType::quad8, CellType::quad8, dual, pls},
+                                           Case{CellType::quad9, CellType::quad9, dual, pls},
+                                           Case{CellType::quad4, CellType::tri3, dual, pls},
+                                           Case{CellType::quad4, CellType::quad4, standard, pls},
+                                           Case{CellType::quad9, CellType::quad8, standard, pls},
+                                           Case{CellType::quad4, CellType::quad4, dual, nts},
+                                           Case{CellType::tri6, CellType::quad9, dual, nts}),
+                         [](const ::testing::TestParamInfo<Case>& param_info) {
+                           return std::string(fem::name(param_info.param.slave)) + "_" +
+                                  std::string(fem::name(param_info.param.master)) + "_" +
+                                  std::string(mortar::name(param_info.param.kind)) + "_" +
+                                  std::string(name(param_info.param.formulation));
+                         });
+
+}  // namespace
+}  // namespace mortise::contact
