@@ -3,8 +3,12 @@
 #include <exodusII.h>
 
 #include <algorithm>
+#include <cstdint>
+#include <fstream>
+#include <vector>
 
 #include "mortise/base/error.h"
+#include "mortise/meshio/netcdf_header_check.h"
 
 namespace mortise::meshio {
 
@@ -26,6 +30,16 @@ ExodusFile::ExodusFile(const std::filesystem::path& path, Mode mode) : file_(pat
     MORTISE_CHECK(id_ >= 0, "Exodus: cannot create '{}' ({})", file_, library_message());
   } else {
     MORTISE_CHECK(std::filesystem::exists(path), "Exodus: file '{}' does not exist", file_);
+    {
+      // libnetcdf trusts the header's counts (a damaged one costs it minutes of allocation):
+      // netcdf_header_check.h looks at them first.
+      const std::uint64_t size = std::filesystem::file_size(path);
+      std::vector<unsigned char> head(std::min<std::uint64_t>(size, 16u << 20));
+      std::ifstream in(path, std::ios::binary);
+      in.read(reinterpret_cast<char*>(head.data()), static_cast<std::streamsize>(head.size()));
+      MORTISE_CHECK(in, "Exodus: cannot read '{}'", file_);
+      check_netcdf_header(head, size, file_);
+    }
     io_word_size = 0;  // take the file's
     float version = 0;
     id_ = ex_open(file_.c_str(), mode == Mode::read ? EX_READ : EX_WRITE, &compute_word_size,

@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <array>
+#include <fstream>
+#include <iterator>
 #include <map>
 #include <mutex>
 #include <unordered_map>
@@ -14,6 +16,7 @@
 #include "mortise/fem/node_ordering.h"
 #include "mortise/fem/reference_cell.h"
 #include "mortise/mesh/topology.h"
+#include "mortise/meshio/gmsh_text_check.h"
 #include "mortise/meshio/thread_count_guard.h"
 
 namespace mortise::meshio {
@@ -444,6 +447,16 @@ mesh::Mesh read_gmsh(const std::filesystem::path& path, const GmshOptions& optio
   MORTISE_CHECK(!options.mesh_size_max || *options.mesh_size_max > 0,
                 "Gmsh: '{}': mesh size = {} (must be > 0)", file,
                 options.mesh_size_max.value_or(0));
+
+  if (!geo) {
+    // libgmsh trusts the file: an element naming a node that does not exist crashes it
+    // (gmsh_text_check.h). ASCII 2.2 and 4.1 files are checked first.
+    std::ifstream in(path, std::ios::binary);
+    MORTISE_CHECK(in, "Gmsh: cannot open '{}'", file);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    MORTISE_CHECK(!in.bad(), "Gmsh: reading '{}' failed", file);
+    check_gmsh_text(text, file);
+  }
 
   // Gmsh runs on the one thread it expects. Declared first, so it restores the caller's thread
   // count after the state guard's own Gmsh calls.

@@ -14,6 +14,9 @@
 //    physical curves and points become node sets. Ids are physical tags.
 //  * nodes are renumbered compactly (only nodes of volume cells, in increasing Gmsh tag order);
 //    cells are converted to Mortise's canonical node ordering.
+// Before Gmsh reads an ASCII .msh (2.2 or 4.1), its text is checked (gmsh_text_check.h: unknown
+// node tags, wrong node counts, truncated sections, duplicate tags, ...): libgmsh crashes on
+// some such files; the check reports them as InputError "FILE:line N: ...".
 // Errors (mortise::Error, naming the file): missing file, unknown extension, Gmsh failures,
 // unsupported volume element types (prisms, pyramids, ... by Gmsh's name), no volume elements,
 // a surface element that is not a face of any volume cell (naming the group), nodes of a
