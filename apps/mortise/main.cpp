@@ -139,6 +139,8 @@ int main(int argc, char** argv) {
     if (result.exit_code == problem::exit_interrupted && interrupt_signal() == SIGTERM)
       return 128 + SIGTERM;
     return result.exit_code;
+  } catch (const OutputError& e) {
+    return report(e, problem::exit_failure);
   } catch (const Error& e) {
     return report(e, problem::exit_input_error);
   } catch (const std::exception& e) {

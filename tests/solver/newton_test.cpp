@@ -5,6 +5,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "mortise/base/error.h"
 
@@ -29,6 +30,12 @@ class Chain final : public NonlinearProblem {
   void assemble(double t, const fem::Vector& u, fem::Vector& R, fem::SparseMatrix* K) override {
     if (fail_above >= 0 && t > fail_above) throw Error("too large a step");
     R.setZero(n_);
+    if (nan_from >= 0 && t >= nan_from && nan_assemblies != 0) {
+      --nan_assemblies;
+      R[n_ - 1] = std::numeric_limits<double>::quiet_NaN();
+      if (K) *K = pattern_;
+      return;
+    }
     if (K && K->nonZeros() != pattern_.nonZeros()) *K = pattern_;
     if (K) K->coeffs().setZero();
     for (Index i = 0; i < n_; ++i) {
@@ -52,6 +59,8 @@ class Chain final : public NonlinearProblem {
     out.values = {0.1 * t};
   }
   double fail_above = -1;
+  double nan_from = -1;     ///< from this time on, the residual holds a NaN ...
+  int nan_assemblies = -1;  ///< ... in this many assemblies (-1: always)
 
  private:
   Index n_;
@@ -208,6 +217,39 @@ TEST(Stepping, ExhaustedCutbackStopsWithAReasonAndKeepsCompletedSteps) {
   EXPECT_EQ(completed, 1);
   EXPECT_NE(result.failure.find("too large a step"), std::string::npos) << result.failure;
   EXPECT_NE(result.failure.find("2 cutback"), std::string::npos) << result.failure;
+}
+
+// A NaN in the residual is a failed Newton solve: a cutback, and the halved step converges;
+// when the NaN persists, the failure names the step (issue 13).
+TEST(Stepping, NanInTheResidualCutsBackThenNamesTheStep) {
+  {
+    Chain problem(3);
+    problem.nan_from = 1.0;
+    problem.nan_assemblies = 1;  // the first attempt at t = 1 only
+    fem::Vector u = fem::Vector::Zero(problem.n_dofs());
+    LinearSolver linear;
+    const SteppingResult result = run_steps(problem, u, {{0.5, 1.0}, 3}, {}, linear, {});
+    EXPECT_TRUE(result.completed) << result.failure;
+    ASSERT_EQ(result.cutbacks.size(), 1u);
+    EXPECT_EQ(result.cutbacks[0].step, 2);
+    EXPECT_NE(result.cutbacks[0].reason.find("not finite (NaN or Inf)"), std::string::npos)
+        << result.cutbacks[0].reason;
+    EXPECT_TRUE(u.allFinite());
+  }
+  Chain problem(3);
+  problem.nan_from = 0.6;  // from the middle of step 2 on: every cutback still sees it
+  fem::Vector u = fem::Vector::Zero(problem.n_dofs());
+  LinearSolver linear;
+  const SteppingResult result = run_steps(problem, u, {{0.5, 1.0}, 2}, {}, linear, {});
+  EXPECT_FALSE(result.completed);
+  EXPECT_EQ(result.steps.size(), 1u);
+  EXPECT_EQ(result.cutbacks.size(), 2u);
+  EXPECT_NE(result.failure.find("step 2 (to t = 0.625) failed after 2 cutback(s)"),
+            std::string::npos)
+      << result.failure;
+  EXPECT_NE(result.failure.find("the residual is not finite (NaN or Inf)"), std::string::npos)
+      << result.failure;
+  EXPECT_TRUE(u.allFinite()) << "the state is the last converged one";
 }
 
 // A linear problem converges after ONE solve with the default rule (the increment test is off);

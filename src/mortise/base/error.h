@@ -18,6 +18,13 @@ class Error : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// A file or folder Mortise writes (results, summary.json, the log) cannot be created or written:
+/// not the input's fault (the program exits with 4, not 3).
+class OutputError : public Error {
+ public:
+  using Error::Error;
+};
+
 /// A problem in an input file: where it is and which key.
 struct SourceLocation {
   std::string file;  ///< input file path ("" when unknown)

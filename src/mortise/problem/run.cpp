@@ -5,7 +5,9 @@
 #include <Eigen/Eigenvalues>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <utility>
@@ -222,14 +224,68 @@ nlohmann::json check_json(const CheckResult& c) {
           {"passed", c.passed}};
 }
 
+/// Writes `j` to a temporary next to `path` and renames it over `path`: a reader sees the old
+/// or the new file, complete, never a partial one (also when the disk fills up: then the old one
+/// stays and an OutputError says why).
 void write_json(const std::filesystem::path& path, const nlohmann::json& j) {
   const std::filesystem::path tmp = path.string() + ".tmp";
+  std::error_code ec;
   {
-    std::ofstream out(tmp);
-    MORTISE_CHECK(out, "cannot write '{}'", tmp.string());
+    std::ofstream out(tmp, std::ios::trunc);
+    if (!out) throw OutputError(fmt::format("cannot create '{}'", tmp.string()));
     out << j.dump(2) << '\n';
+    out.flush();
+    if (!out) {
+      out.close();
+      std::filesystem::remove(tmp, ec);
+      throw OutputError(fmt::format("writing '{}' failed (disk full?)", tmp.string()));
+    }
   }
-  std::filesystem::rename(tmp, path);
+  std::filesystem::rename(tmp, path, ec);
+  if (ec)
+    throw OutputError(
+        fmt::format("cannot rename '{}' to '{}': {}", tmp.string(), path.string(), ec.message()));
+}
+
+/// Runs `write`, reporting a failure of the result writers as an OutputError (exit code 4).
+template <typename F>
+void writing(F&& write) {
+  try {
+    write();
+  } catch (const OutputError&) {
+    throw;
+  } catch (const Error& e) {
+    throw OutputError(e.what());
+  } catch (const std::filesystem::filesystem_error& e) {
+    throw OutputError(e.what());
+  }
+}
+
+/// Creates the output directory and makes sure a file can be written into it, before anything
+/// is read or solved.
+void prepare_output_directory(const std::filesystem::path& directory) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_directories(directory, ec);
+  if (ec)
+    throw OutputError(fmt::format("cannot create the output directory '{}': {}", directory.string(),
+                                  ec.message()));
+  if (!fs::is_directory(directory, ec))
+    throw OutputError(
+        fmt::format("the output directory '{}' is not a directory", directory.string()));
+  const fs::path probe = directory / ".mortise_write_test";
+  {
+    std::ofstream out(probe, std::ios::trunc);
+    out << "mortise\n";
+    out.flush();
+    if (!out) {
+      out.close();
+      fs::remove(probe, ec);
+      throw OutputError(fmt::format("the output directory '{}' is not writable: {}",
+                                    directory.string(), std::strerror(errno)));
+    }
+  }
+  fs::remove(probe, ec);
 }
 
 }  // namespace
@@ -486,11 +542,13 @@ RunResult run_logged(const input::ProblemConfig& config, const RunOptions& optio
   timings.setup = timer.seconds();
   if (options.write_files) {
     Timer output_timer;
-    writer.emplace(config, mesh, result.output_directory, !tied.tying_interfaces().empty());
-    writer->write_initial();
-    interface_output.emplace(result.output_directory, tied, mesh);
-    globals.emplace(result.output_directory / globals_file_name, config, mesh, tied);
-    write_json(summary_path, summary);
+    writing([&] {
+      writer.emplace(config, mesh, result.output_directory, !tied.tying_interfaces().empty());
+      writer->write_initial();
+      interface_output.emplace(result.output_directory, tied, mesh);
+      globals.emplace(result.output_directory / globals_file_name, config, mesh, tied);
+      write_json(summary_path, summary);
+    });
     timings.output += output_timer.seconds();
   }
 
@@ -569,16 +627,18 @@ RunResult run_logged(const input::ProblemConfig& config, const RunOptions& optio
       Timer output_timer;
       const bool last =
           std::abs(record.time - config.steps.end_time()) <= 1e-12 * config.steps.end_time();
-      if (record.step % every == 0 || last) {
-        const std::vector<double> z = tied.multiplier_field(interface_states);
-        writer->write(
-            record.time, model, u, reactions,
-            interface_states.empty() ? std::span<const double>() : std::span<const double>(z));
-        interface_output->write(record.time, std::span<const double>(u.data(), u.size()),
-                                interface_states, contact_states);
-      }
-      globals->write(record, std::span<const double>(reactions.data(), reactions.size()),
-                     interface_states, contact_states);
+      writing([&] {
+        if (record.step % every == 0 || last) {
+          const std::vector<double> z = tied.multiplier_field(interface_states);
+          writer->write(
+              record.time, model, u, reactions,
+              interface_states.empty() ? std::span<const double>() : std::span<const double>(z));
+          interface_output->write(record.time, std::span<const double>(u.data(), u.size()),
+                                  interface_states, contact_states);
+        }
+        globals->write(record, std::span<const double>(reactions.data(), reactions.size()),
+                       interface_states, contact_states);
+      });
       for (std::size_t i = 0; i < interface_states.size(); ++i)
         step["interfaces"].push_back({{"name", tied.tying_interfaces()[i].name},
                                       {"max_jump", interface_states[i].max_jump}});
@@ -696,9 +756,12 @@ RunResult run(const input::ProblemConfig& config, const RunOptions& options) {
   std::size_t removed = 0;
   std::optional<log::FileLog> log_file;
   if (options.write_files) {
-    std::filesystem::create_directories(result.output_directory);
-    removed = remove_previous_results(result.output_directory);
-    log_file.emplace(result.output_directory / log_file_name);
+    // Before anything is read or solved: a folder that cannot be written is reported now.
+    prepare_output_directory(result.output_directory);
+    writing([&] {
+      removed = remove_previous_results(result.output_directory);
+      log_file.emplace(result.output_directory / log_file_name);
+    });
   }
   try {
     return run_logged(config, options, timer, std::move(result), removed);

@@ -196,8 +196,8 @@ SteppingResult run_steps(NonlinearProblem& problem, fem::Vector& x, const Steppi
       }
       if (cutbacks == steps.max_cutbacks) {
         result.failure =
-            fmt::format("step to t = {} failed after {} cutback(s) (increment {:.4g}): {}", t_next,
-                        cutbacks, dt, nr.failure);
+            fmt::format("step {} (to t = {}) failed after {} cutback(s) (increment {:.4g}): {}",
+                        step + 1, t_next, cutbacks, dt, nr.failure);
         return result;
       }
       ++cutbacks;
