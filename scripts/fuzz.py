@@ -328,6 +328,7 @@ def main():
         print(f"fuzz: {args.mortise} is not an executable", file=sys.stderr)
         sys.exit(64)
 
+    args.mortise = args.mortise.resolve()
     start = time.monotonic()
     rng = random.Random(args.seed)
     cases = build_cases(args, rng)

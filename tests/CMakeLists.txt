@@ -50,4 +50,14 @@ if(Python3_Interpreter_FOUND)
       --mortise ${PROJECT_BINARY_DIR}/bin/mortise --factors 1.6 1.25 1.0
       -o ${PROJECT_BINARY_DIR}/hertz_study)
   set_tests_properties(HertzStudy.ContactRadiusErrorFalls PROPERTIES TIMEOUT 900)
+
+  # Mutation fuzzing of the readers through the program (scripts/fuzz.py, docs/reliability.md):
+  # a fixed seed, about 300 mutated YAML, Gmsh 4.1/2.2 and Exodus inputs and the regression
+  # corpus tests/data/fuzz_regressions; fails on a crash, a hang or an undocumented exit code.
+  # Bounded to 60 s (inputs not reached in time are skipped, not failed).
+  add_test(NAME Fuzz.ReadersNeverCrash
+    COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/fuzz.py
+      --mortise ${PROJECT_BINARY_DIR}/bin/mortise --seed 13 --count 300 --time-limit 60
+      --save ${PROJECT_BINARY_DIR}/fuzz_failures)
+  set_tests_properties(Fuzz.ReadersNeverCrash PROPERTIES TIMEOUT 150 LABELS fuzz)
 endif()

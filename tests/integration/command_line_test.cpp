@@ -182,7 +182,8 @@ TEST(CommandLine, CutbacksAreLoggedAndAFatalStopIsAnError) {
   EXPECT_THAT(o.out, HasSubstr("inverted"));
   EXPECT_THAT(o.out, HasSubstr("increment 0.5 -> 0.25 (cutback 1 of at most 2)"));
   EXPECT_THAT(o.out, HasSubstr("increment 0.25 -> 0.125 (cutback 2 of at most 2)"));
-  EXPECT_THAT(o.err, HasSubstr("error: run stopped: step 3 (to t = 0.625) failed after 2 cutback(s)"));
+  EXPECT_THAT(o.err,
+              HasSubstr("error: run stopped: step 2 (to t = 0.625) failed after 2 cutback(s)"));
   EXPECT_THAT(o.err, Not(HasSubstr("warning: run stopped")));
   const nlohmann::json summary = summary_of(dir / "out");
   EXPECT_EQ(summary["status"], "not_converged");

@@ -134,11 +134,12 @@ TEST(GmshTextCheck, TagsOutsideTheDeclaredRange) {
 }
 
 TEST(GmshTextCheck, PhysicalGroupsAndEntitiesThatDoNotExist) {
-  // A physical name no entity (4.1) or element (2.2) belongs to.
+  // A physical name no entity (4.1) or element (2.2) belongs to is harmless: the input reader
+  // reports the empty set where the YAML uses it (integration/bad_input_test.cpp).
   EXPECT_THAT(message_of(replace_line(cube_41, "3 1 \"solid\"", "3 7 \"solid\"")),
-              HasSubstr("m.msh:9: physical volume 'solid' (tag 7) names no entity"));
+              ::testing::IsEmpty());
   EXPECT_THAT(message_of(replace_line(cube_22, "2 3 \"zmax\"", "2 5 \"zmax\"")),
-              HasSubstr("physical surface 'zmax' (tag 5) names no element"));
+              ::testing::IsEmpty());
   // A surface bounded by a curve $Entities does not declare.
   EXPECT_THAT(
       message_of(

@@ -94,7 +94,6 @@ class Checker {
         skip_section(at, std::string(t[0]));
       }  // text outside of sections: Gmsh skips it too
     }
-    check_physical_names();
   }
 
  private:
@@ -226,7 +225,6 @@ class Checker {
       const std::size_t close = rest.find('"', 1);
       if (rest.empty() || rest[0] != '"' || close == std::string_view::npos)
         fail_at(at, "physical name of (dimension {}, tag {}) is not a quoted string", dim, tag);
-      physical_names_.push_back({{dim, tag}, {std::string(rest.substr(1, close - 1)), at}});
     }
     expect_end(start, "$PhysicalNames");
   }
@@ -259,8 +257,7 @@ class Checker {
         if (t.size() < k + static_cast<std::size_t>(n_physicals) + (d > 0 ? 1 : 0))
           fail_at(at, "{} entity {}: the line ends before its {} physical tag(s){}", dim_word(d),
                   tag, n_physicals, d > 0 ? " and bounding entities" : "");
-        for (long long p = 0; p < n_physicals; ++p)
-          physical_used_.insert({d, integer(t[k++], at, "physical tag")});
+        for (long long p = 0; p < n_physicals; ++p) integer(t[k++], at, "physical tag");
         if (d > 0) {
           const long long n_bounding = at_least(
               t[k++], 0, at, fmt::format("{} entity {}: bounding entity count", dim_word(d), tag));
@@ -439,24 +436,10 @@ class Checker {
       if (t.size() < 3 + static_cast<std::size_t>(n_tags))
         fail_at(at, "element {}: the line ends before its {} tags", tag, n_tags);
       for (long long k = 0; k < n_tags; ++k) integer(t[3 + k], at, "element tag value");
-      const std::optional<ElementType> info = element_type(type);
-      if (n_tags >= 1 && info)
-        physical_used_.insert({info->dim, integer(t[3], at, "physical tag")});
       check_element_nodes(t, 3 + static_cast<std::size_t>(n_tags), tag, type, at);
       add_element(tag, at);
     }
     expect_end(start, "$Elements");
-  }
-
-  /// Every named physical group has members (an entity in 4.1 with $Entities, an element in 2.2).
-  void check_physical_names() const {
-    if (v4_ && (!has_entities_ || partitioned_)) return;
-    for (const auto& [key, name] : physical_names_)
-      if (!physical_used_.count(key))
-        fail_at(name.second,
-                "physical {} '{}' (tag {}) names no {}: no {} belongs to physical group {}",
-                dim_word(key.first), name.first, key.second, v4_ ? "entity" : "element",
-                v4_ ? "entity of $Entities" : "element of $Elements", key.second);
   }
 
   std::string file_;
@@ -466,11 +449,8 @@ class Checker {
   bool has_entities_ = false;
   bool partitioned_ = false;
   std::array<std::set<long long>, 4> entities_;
-  std::unordered_map<long long, std::size_t> nodes_;         // tag -> line index
-  std::unordered_map<long long, std::size_t> elements_;      // tag -> line index
-  std::set<std::pair<long long, long long>> physical_used_;  // (dim, physical tag)
-  std::vector<std::pair<std::pair<long long, long long>, std::pair<std::string, std::size_t>>>
-      physical_names_;  // (dim, tag) -> (name, line index)
+  std::unordered_map<long long, std::size_t> nodes_;     // tag -> line index
+  std::unordered_map<long long, std::size_t> elements_;  // tag -> line index
 };
 
 }  // namespace

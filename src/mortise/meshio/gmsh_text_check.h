@@ -14,8 +14,8 @@
 //    its 4.1 block's entity, the declared counts;
 //  * 4.1 $Entities: entity lines complete, bounding entities that exist, the entities of node and
 //    element blocks declared there;
-//  * $PhysicalNames: dimension 0..3, a quoted name, and a group that some entity (4.1, with
-//    $Entities) or some element (2.2) belongs to.
+//  * $PhysicalNames: dimension 0..3, a quoted name. (A named group without members is not an
+//    error here: the input reader reports the empty block or set where the YAML uses it.)
 //
 // One entity, node or element per line, as Gmsh and other writers produce them. Binary files and
 // other format versions: only $MeshFormat is looked at; the rest is left to Gmsh.
