@@ -38,7 +38,7 @@ set(MORTISE_DEPS_output meshio)
 set(MORTISE_PRIVATE_output mortise_exodus)
 set(MORTISE_DEPS_problem input meshio output mechanics solver tying contact)
 set(MORTISE_PUBLIC_problem OpenMP::OpenMP_CXX)
-set(MORTISE_PRIVATE_problem nlohmann_json::nlohmann_json)
+set(MORTISE_PRIVATE_problem nlohmann_json::nlohmann_json yaml-cpp)
 
 add_library(mortise INTERFACE)
 add_library(mortise::mortise ALIAS mortise)

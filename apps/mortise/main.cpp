@@ -1,7 +1,8 @@
 // mortise: the command-line program, a thin layer over libmortise.
 //
 //   mortise run FILE [-o DIR] [-q | -v | --debug]   solve; DIR gets results.pvd (+ .vtu),
-//                                                   results.exo, summary.json, mortise.log
+//               [--restart]                         results.exo, summary.json, mortise.log,
+//                                                   restart.bin; --restart continues from it
 //   mortise check FILE                              validate the input (and its mesh) only:
 //                                                   names, mesh, every body held in place,
 //                                                   the interfaces set up (their checks)
@@ -58,7 +59,8 @@ int main(int argc, char** argv) {
 
   std::string input;
   std::string output;
-  bool quiet = false, verbose = false, debug = false;
+  bool quiet = false, verbose = false, debug = false, restart = false;
+  int stop_after_step = 0;
   CLI::App* run_cmd =
       app.add_subcommand("run", "solve a problem file and write its results into a directory");
   run_cmd->footer(
@@ -67,7 +69,8 @@ int main(int argc, char** argv) {
                   "summary.json, and\nmortise.log (a copy of what is printed). Files of an "
                   "earlier run with these names\nare removed first; other files are kept. "
                   "Ctrl-C stops after the current Newton\niteration and keeps the completed "
-                  "steps (a second Ctrl-C quits at once).\n\n") +
+                  "steps (a second Ctrl-C quits at once). After every converged step\n"
+                  "restart.bin is written; --restart continues from it.\n\n") +
       exit_codes_text);
   run_cmd->add_option("file", input, "problem file (YAML)")->required();
   run_cmd->add_option("-o,--output", output,
@@ -78,6 +81,13 @@ int main(int argc, char** argv) {
                     "backend, size, factorisation and solve times, and per step its wall time");
   run_cmd->add_flag("--debug", debug,
                     "as --verbose, plus debugging details (contact active sets per iteration)");
+  run_cmd->add_flag("--restart", restart,
+                    "continue the run stored in the output directory from its last converged "
+                    "step (restart.bin); its result files are kept and appended to. Refused "
+                    "(exit code 3) when the input changed other than in title, output, checks "
+                    "or later steps, or when there is no restart file");
+  // Testing only (hidden): stop as if interrupted once this step and its files are written.
+  run_cmd->add_option("--stop-after-step", stop_after_step)->group("");
 
   CLI::App* check_cmd = app.add_subcommand(
       "check",
@@ -132,6 +142,8 @@ int main(int argc, char** argv) {
 
   problem::RunOptions options;
   if (!output.empty()) options.output_directory = output;
+  options.restart = restart;
+  options.stop_after_step = stop_after_step;
   const InterruptHandler interrupt_handler;
   options.stop = [] { return interrupt_requested(); };
   try {

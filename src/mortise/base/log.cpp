@@ -39,13 +39,13 @@ Level level() {
   return current_level;
 }
 
-void open_file(const std::filesystem::path& path) {
+void open_file(const std::filesystem::path& path, bool append) {
   std::lock_guard lock(output_mutex());
   std::ofstream& file = log_file();
   if (file.is_open()) file.close();
   if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
   file.clear();
-  file.open(path, std::ios::trunc);
+  file.open(path, append ? std::ios::app : std::ios::trunc);
   file_open = file.is_open();
   MORTISE_CHECK(file.is_open(), "cannot write the log file '{}'", path.string());
 }

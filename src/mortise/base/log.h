@@ -19,9 +19,10 @@ void set_level(Level level);
 /// The terminal's level.
 Level level();
 
-/// Starts copying every printed line to `path` (truncated; created with its directory). Replaces
+/// Starts copying every printed line to `path` (truncated, or appended to with `append`; created
+/// with its directory). Replaces
 /// a file opened before. Throws mortise::Error when the file cannot be opened.
-void open_file(const std::filesystem::path& path);
+void open_file(const std::filesystem::path& path, bool append = false);
 /// Stops copying (flushes and closes the file); nothing happens when no file is open.
 void close_file();
 /// Writes one line to the log file only (e.g. an error the caller reports on the terminal).
@@ -30,7 +31,9 @@ void file_only(std::string_view line);
 /// open_file() for the lifetime of the object.
 class FileLog {
  public:
-  explicit FileLog(const std::filesystem::path& path) { open_file(path); }
+  explicit FileLog(const std::filesystem::path& path, bool append = false) {
+    open_file(path, append);
+  }
   ~FileLog() { close_file(); }
   FileLog(const FileLog&) = delete;
   FileLog& operator=(const FileLog&) = delete;

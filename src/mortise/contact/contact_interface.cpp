@@ -575,4 +575,23 @@ ContactState ContactInterface::state() const {
   return s;
 }
 
+// ---- Restart (issue 13): snapshot() / restore(), kept apart from the rest (merges) ------------
+
+ContactInterface::Snapshot ContactInterface::snapshot() const {
+  return {z_committed_, committed_active_, committed_evaluated_, axes_};
+}
+
+void ContactInterface::restore(const Snapshot& s) {
+  const std::size_t ns = static_cast<std::size_t>(n_slave());
+  MORTISE_CHECK(s.z.size() == ns && s.active.size() == ns && s.axes.size() == ns,
+                "contact interface '{}': the restart state has {} slave nodes, the interface {}",
+                name_, s.z.size(), ns);
+  z_ = z_committed_ = s.z;
+  active_ = committed_active_ = previous_active_ = s.active;
+  evaluated_ = committed_evaluated_ = s.evaluated;
+  axes_ = s.axes;
+  changed_ = false;
+  n_added_ = n_removed_ = n_ignored_ = 0;
+}
+
 }  // namespace mortise::contact

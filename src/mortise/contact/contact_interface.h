@@ -166,6 +166,25 @@ class ContactInterface {
   void setup_formulation(const mesh::Mesh& mesh, const ContactSpec& spec);
   /// Slot order (normal, t1, t2) of slave node j's three rows.
   std::array<int, 3> slots(Index j) const;
+
+  // ---- Restart (issue 13, docs/reliability.md) -------------------------------------------------
+  // Kept apart from the rest of the class on purpose (merges). Everything evaluate() carries from
+  // one step into the next, so that a run restarted from a committed step continues exactly as
+  // the uninterrupted run: the committed multipliers, active set and evaluated flag, and the
+  // tangent frames' reference axes (evaluate() may turn them for line and point nodes; they are
+  // not part of commit()/reset()).
+ public:
+  struct Snapshot {
+    std::vector<Vec3> z;       ///< committed multipliers, per slave node
+    std::vector<char> active;  ///< committed active set, per slave node
+    bool evaluated = false;    ///< whether the committed state had been evaluated
+    std::vector<Vec3> axes;    ///< tangent frame reference axes, per slave node
+  };
+  /// The committed state (call after commit()).
+  Snapshot snapshot() const;
+  /// Makes `s` both the current and the committed state. Throws mortise::Error if its sizes do
+  /// not match n_slave().
+  void restore(const Snapshot& s);
 };
 
 }  // namespace mortise::contact

@@ -11,7 +11,8 @@
 
 namespace mortise::output {
 
-PvdWriter::PvdWriter(std::filesystem::path pvd_path) : path_(std::move(pvd_path)) {
+PvdWriter::PvdWriter(std::filesystem::path pvd_path, std::vector<PvdEntry> entries)
+    : path_(std::move(pvd_path)), entries_(std::move(entries)) {
   write();
 }
 
@@ -88,6 +89,39 @@ VtuSeriesWriter::VtuSeriesWriter(const std::filesystem::path& directory, const s
       base_(base),
       options_(options),
       pvd_((std::filesystem::create_directories(directory), directory / (base + ".pvd"))) {}
+
+namespace {
+
+/// The datasets of an existing series up to `up_to_time`; the .vtu files of the series that are
+/// not among them are removed.
+std::vector<PvdEntry> kept_entries(const std::filesystem::path& directory, const std::string& base,
+                                   double up_to_time) {
+  namespace fs = std::filesystem;
+  fs::create_directories(directory);
+  const fs::path pvd = directory / (base + ".pvd");
+  std::vector<PvdEntry> kept;
+  std::error_code ec;
+  if (fs::exists(pvd, ec))
+    for (const PvdEntry& e : read_pvd(pvd))
+      if (e.time <= up_to_time) kept.push_back(e);
+  for (const fs::directory_entry& entry : fs::directory_iterator(directory)) {
+    const std::string name = entry.path().filename().string();
+    if (!entry.is_regular_file(ec) || !is_series_file(name, base) || name == base + ".pvd")
+      continue;
+    if (std::none_of(kept.begin(), kept.end(), [&](const PvdEntry& e) { return e.file == name; }))
+      fs::remove(entry.path(), ec);
+  }
+  return kept;
+}
+
+}  // namespace
+
+VtuSeriesWriter::VtuSeriesWriter(const std::filesystem::path& directory, const std::string& base,
+                                 VtuOptions options, double up_to_time)
+    : directory_(directory),
+      base_(base),
+      options_(options),
+      pvd_(directory / (base + ".pvd"), kept_entries(directory, base, up_to_time)) {}
 
 std::filesystem::path VtuSeriesWriter::write_step(double time, const mesh::Mesh& mesh,
                                                   std::span<const Field> fields) {

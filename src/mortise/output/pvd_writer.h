@@ -22,8 +22,9 @@ struct PvdEntry {
 
 class PvdWriter {
  public:
-  /// Creates (truncates) the collection file `pvd_path` with no datasets.
-  explicit PvdWriter(std::filesystem::path pvd_path);
+  /// Creates (truncates) the collection file `pvd_path` with the datasets `entries` (none by
+  /// default).
+  explicit PvdWriter(std::filesystem::path pvd_path, std::vector<PvdEntry> entries = {});
 
   /// Appends a dataset and rewrites the .pvd (via a temporary file and a rename).
   void add(double time, const std::string& relative_file);
@@ -53,6 +54,11 @@ class VtuSeriesWriter {
  public:
   VtuSeriesWriter(const std::filesystem::path& directory, const std::string& base,
                   VtuOptions options = {});
+  /// Restart: continues the series already in `directory`, keeping its datasets with time <=
+  /// `up_to_time` (those of later times, left by the run that is continued, are dropped from the
+  /// .pvd and their .vtu files removed). A missing .pvd starts an empty series.
+  VtuSeriesWriter(const std::filesystem::path& directory, const std::string& base,
+                  VtuOptions options, double up_to_time);
 
   /// Writes the next step; returns the path of the .vtu written.
   std::filesystem::path write_step(double time, const mesh::Mesh& mesh,

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cstdlib>
 
 #include "mortise/base/error.h"
 #include "mortise/problem/checks.h"
@@ -11,9 +12,8 @@ namespace mortise::problem {
 
 GlobalValuesCsv::GlobalValuesCsv(const std::filesystem::path& path,
                                  const input::ProblemConfig& config, const mesh::Mesh& mesh,
-                                 const InterfaceSystem& system)
-    : path_(path), out_(path) {
-  MORTISE_CHECK(out_, "cannot write '{}'", path.string());
+                                 const InterfaceSystem& system, int keep_steps)
+    : path_(path) {
   for (const input::DirichletCondition& bc : config.boundary_conditions) {
     const bool seen = std::any_of(sets_.begin(), sets_.end(),
                                   [&](const ReactionSet& s) { return s.name == bc.set.name; });
@@ -31,8 +31,33 @@ GlobalValuesCsv::GlobalValuesCsv(const std::filesystem::path& path,
         header += fmt::format(",contact_{}_{}_force_{}", c->name(), side, k);
     header += fmt::format(",contact_{}_max_penetration", c->name());
   }
-  out_ << header << '\n';
-  out_.flush();
+  std::string text = header + '\n';
+  if (keep_steps >= 0) {
+    // Restart: the header and the rows of the steps kept (a row of a later step, written before
+    // the run that is continued stopped, is dropped).
+    std::ifstream in(path);
+    std::string line;
+    if (in && std::getline(in, line)) {
+      MORTISE_CHECK(line == header, "cannot restart: the columns of '{}' differ from this run's",
+                    path.string());
+      while (std::getline(in, line)) {
+        const int step = std::atoi(line.c_str());
+        if (step >= 1 && step <= keep_steps && line.find(',') != std::string::npos)
+          text += line + '\n';
+      }
+    }
+  }
+  {
+    const std::filesystem::path tmp = path.string() + ".tmp";
+    std::ofstream out(tmp, std::ios::trunc);
+    out << text;
+    out.flush();
+    MORTISE_CHECK(out, "cannot write '{}'", tmp.string());
+    out.close();
+    std::filesystem::rename(tmp, path);
+  }
+  out_.open(path, std::ios::app);
+  MORTISE_CHECK(out_, "cannot write '{}'", path.string());
 }
 
 void GlobalValuesCsv::write(const solver::StepRecord& record, std::span<const double> reactions,

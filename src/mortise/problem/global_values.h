@@ -26,8 +26,10 @@ inline constexpr const char* globals_file_name = "globals.csv";
 
 class GlobalValuesCsv {
  public:
+  /// `keep_steps` >= 0 (restart): the file's rows of steps 1 .. keep_steps are kept (its header
+  /// must be the same) and rows are appended after them; -1: the file is started afresh.
   GlobalValuesCsv(const std::filesystem::path& path, const input::ProblemConfig& config,
-                  const mesh::Mesh& mesh, const InterfaceSystem& system);
+                  const mesh::Mesh& mesh, const InterfaceSystem& system, int keep_steps = -1);
 
   void write(const solver::StepRecord& record, std::span<const double> reactions,
              std::span<const InterfaceState> ties, std::span<const contact::ContactState> contacts);

@@ -73,7 +73,8 @@ std::string file_stem(const std::string& name) {
 }
 
 InterfaceOutput::InterfaceOutput(const std::filesystem::path& directory,
-                                 const InterfaceSystem& system, const mesh::Mesh& mesh)
+                                 const InterfaceSystem& system, const mesh::Mesh& mesh,
+                                 std::optional<double> resume_up_to)
     : system_(system) {
   output::VtuOptions options;
   options.write_block_ids = false;
@@ -81,14 +82,20 @@ InterfaceOutput::InterfaceOutput(const std::filesystem::path& directory,
     Surface s;
     s.nodes = sorted_nodes(ti.slave_faces);
     s.mesh = surface_mesh(mesh, ti.slave_faces, s.nodes);
-    s.writer.emplace(directory, "interface_" + file_stem(ti.name), options);
+    if (resume_up_to)
+      s.writer.emplace(directory, "interface_" + file_stem(ti.name), options, *resume_up_to);
+    else
+      s.writer.emplace(directory, "interface_" + file_stem(ti.name), options);
     ties_.push_back(std::move(s));
   }
   for (const auto& ci : system.contact_interfaces()) {
     Surface s;
     s.nodes = ci->surfaces().slave_nodes;
     s.mesh = surface_mesh(mesh, ci->surfaces().slave_faces, s.nodes);
-    s.writer.emplace(directory, "interface_" + file_stem(ci->name()), options);
+    if (resume_up_to)
+      s.writer.emplace(directory, "interface_" + file_stem(ci->name()), options, *resume_up_to);
+    else
+      s.writer.emplace(directory, "interface_" + file_stem(ci->name()), options);
     contacts_.push_back(std::move(s));
   }
 }

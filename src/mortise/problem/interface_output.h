@@ -32,8 +32,10 @@ std::string file_stem(const std::string& name);
 
 class InterfaceOutput {
  public:
+  /// `resume_up_to` (restart): continue the series in `directory`, keeping their frames with
+  /// time <= it; otherwise they are started afresh.
   InterfaceOutput(const std::filesystem::path& directory, const InterfaceSystem& system,
-                  const mesh::Mesh& mesh);
+                  const mesh::Mesh& mesh, std::optional<double> resume_up_to = std::nullopt);
 
   /// Writes every interface at `time`: u the displacements (3 per mesh node), `ties` the tying
   /// interfaces' states (InterfaceSystem::evaluate), `contacts` the contact interfaces' states.

@@ -474,4 +474,34 @@ std::vector<double> InterfaceSystem::multiplier_field(
   return field;
 }
 
+InterfaceSystem::PatternSnapshot InterfaceSystem::contact_pattern() const {
+  PatternSnapshot p;
+  if (pattern_union_.rows() == 0 || !pattern_union_.isCompressed()) return p;
+  p.rows = static_cast<Index>(pattern_union_.rows());
+  p.cols = static_cast<Index>(pattern_union_.cols());
+  p.outer.assign(pattern_union_.outerIndexPtr(),
+                 pattern_union_.outerIndexPtr() + pattern_union_.cols() + 1);
+  p.inner.assign(pattern_union_.innerIndexPtr(),
+                 pattern_union_.innerIndexPtr() + pattern_union_.nonZeros());
+  return p;
+}
+
+void InterfaceSystem::restore_contact_pattern(const PatternSnapshot& p) {
+  if (p.rows == 0) return;
+  MORTISE_CHECK(static_cast<Index>(p.outer.size()) == p.cols + 1 && p.outer.front() == 0 &&
+                    static_cast<std::size_t>(p.outer.back()) == p.inner.size(),
+                "restart: the stored tangent pattern is inconsistent");
+  std::vector<Eigen::Triplet<double, int>> entries;
+  entries.reserve(p.inner.size());
+  for (Index j = 0; j < p.cols; ++j)
+    for (int k = p.outer[j]; k < p.outer[j + 1]; ++k) {
+      MORTISE_CHECK(p.inner[k] >= 0 && p.inner[k] < p.rows,
+                    "restart: the stored tangent pattern is inconsistent");
+      entries.emplace_back(p.inner[k], j, 0.0);
+    }
+  pattern_union_.resize(p.rows, p.cols);
+  pattern_union_.setFromTriplets(entries.begin(), entries.end());
+  pattern_union_.makeCompressed();
+}
+
 }  // namespace mortise::problem

@@ -65,6 +65,16 @@ class InterfaceSystem final : public solver::NonlinearProblem {
   /// Tying multipliers as a nodal field (3 per mesh node, 0 off the multiplier nodes).
   std::vector<double> multiplier_field(const std::vector<InterfaceState>& states) const;
 
+  /// Restart (problem/restart.h): the union of the contact tangent's patterns seen so far, which
+  /// decides the linear solver's ordering; restoring it makes a restarted run factorise the same
+  /// matrices as the uninterrupted run, to the bit. Empty without contact.
+  struct PatternSnapshot {
+    Index rows = 0, cols = 0;
+    std::vector<int> outer, inner;  ///< compressed column storage
+  };
+  PatternSnapshot contact_pattern() const;
+  void restore_contact_pattern(const PatternSnapshot& pattern);
+
  private:
   SolidModel& solid_;
   const mesh::Mesh& mesh_;

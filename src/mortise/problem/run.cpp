@@ -10,6 +10,7 @@
 #include <cstring>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <utility>
 
 #include "mortise/base/log.h"
@@ -29,6 +30,7 @@
 #include "mortise/problem/global_values.h"
 #include "mortise/problem/interface_output.h"
 #include "mortise/problem/interface_system.h"
+#include "mortise/problem/restart.h"
 #include "mortise/problem/rigid_modes.h"
 #include "mortise/solver/blas_info.h"
 #include "mortise/solver/newton.h"
@@ -85,7 +87,8 @@ const mesh::SideSet& side_set(const mesh::Mesh& mesh, const input::Reference& re
 class ResultWriter {
  public:
   ResultWriter(const input::ProblemConfig& config, const mesh::Mesh& mesh,
-               const std::filesystem::path& directory, bool has_multipliers)
+               const std::filesystem::path& directory, bool has_multipliers,
+               std::optional<double> resume_up_to)
       : mesh_(mesh), has_multipliers_(has_multipliers) {
     // Names for the integer cell fields `block` (the block id) and `body` (1-based body).
     std::vector<std::string> block_names, body_names;
@@ -102,7 +105,10 @@ class ResultWriter {
       output::VtuOptions options;
       options.write_block_ids = false;
       options.string_field_data = {{"block_names", block_names}, {"body_names", body_names}};
-      vtu_.emplace(directory, results_base, options);
+      if (resume_up_to)
+        vtu_.emplace(directory, results_base, options, *resume_up_to);
+      else
+        vtu_.emplace(directory, results_base, options);
     }
     if (config.output.exodus) exodus_.emplace(directory / exodus_file_name, mesh);
     for (std::size_t b = 0; b < mesh.blocks.size(); ++b)
@@ -468,9 +474,14 @@ std::size_t remove_previous_results(const std::filesystem::path& directory) {
   namespace fs = std::filesystem;
   std::error_code ec;
   if (!fs::is_directory(directory, ec)) return 0;
-  const std::string own[] = {exodus_file_name, summary_file_name,
-                             std::string(summary_file_name) + ".tmp", log_file_name,
-                             globals_file_name};
+  const std::string own[] = {exodus_file_name,
+                             summary_file_name,
+                             std::string(summary_file_name) + ".tmp",
+                             log_file_name,
+                             globals_file_name,
+                             std::string(globals_file_name) + ".tmp",
+                             restart_file_name,
+                             std::string(restart_file_name) + ".tmp"};
   std::vector<fs::path> stale;
   for (const fs::directory_entry& entry : fs::directory_iterator(directory)) {
     if (!entry.is_regular_file(ec)) continue;
@@ -529,8 +540,90 @@ std::string linear_line(const solver::IterationRecord& r) {
       seconds(t.solve));
 }
 
+/// The input file's text (for the restart file and its comparison).
+std::string input_text(const input::ProblemConfig& config) {
+  if (config.source.empty()) return {};
+  std::ifstream in(config.source, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+/// A restart's checks that need the built problem: the input and mesh compared with the stored
+/// run (problem/restart.h), the state's sizes, and something left to do. Throws mortise::Error
+/// (exit code 3) saying what cannot be honoured.
+void check_restart(const RestartPoint& point, const std::filesystem::path& file,
+                   const std::string& text, const input::ProblemConfig& config,
+                   const mesh::Mesh& mesh, const InterfaceSystem& tied) {
+  const RestartComparison comparison = compare_with_restart(point, text, config, fingerprint(mesh));
+  std::vector<std::string> refused = comparison.refused;
+  if (config.output.exodus)
+    refused.push_back(
+        "`output.exodus: true`: results.exo cannot be continued yet (write the VTU series only "
+        "for runs that may be restarted)");
+  if (refused.empty()) {
+    if (static_cast<Index>(point.state.size()) != tied.n_dofs())
+      refused.push_back(fmt::format("the stored state has {} unknowns, this problem {}",
+                                    point.state.size(), tied.n_dofs()));
+    const auto& contacts = tied.contact_interfaces();
+    if (point.contacts.size() != contacts.size())
+      refused.push_back(fmt::format("the stored run has {} contact interface(s), this one {}",
+                                    point.contacts.size(), contacts.size()));
+    for (std::size_t c = 0; c < contacts.size() && c < point.contacts.size(); ++c)
+      if (point.contacts[c].name != contacts[c]->name() ||
+          static_cast<Index>(point.contacts[c].snapshot.active.size()) != contacts[c]->n_slave())
+        refused.push_back(fmt::format(
+            "contact interface '{}' ({} slave nodes) is '{}' ({} slave nodes) in the stored run",
+            contacts[c]->name(), contacts[c]->n_slave(), point.contacts[c].name,
+            point.contacts[c].snapshot.active.size()));
+  }
+  if (refused.empty() && point.next_target >= config.steps.times.size())
+    refused.push_back(fmt::format(
+        "nothing to continue: the stored run completed all its steps (step {}, t = {}); run "
+        "without --restart to start over, or add later step times",
+        point.step, point.time));
+  for (const std::string& note : comparison.notes) log::info("restart: {}", note);
+  if (!refused.empty()) {
+    std::string message = fmt::format("cannot restart from '{}':", file.string());
+    for (const std::string& r : refused) message += "\n  - " + r;
+    fail("{}", message);
+  }
+}
+
+/// summary.json of a restarted run: the stored run's steps and cutbacks up to the restart step
+/// (later ones, of a step whose restart file was not written, are dropped) and the list of
+/// restarts.
+void resume_summary(nlohmann::json& summary, const std::filesystem::path& path,
+                    const RestartPoint& point) {
+  nlohmann::json old;
+  try {
+    std::ifstream in(path);
+    if (in) old = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    log::warning("restart: '{}' cannot be read ({}); its earlier steps are not carried over",
+                 path.string(), e.what());
+  }
+  const auto kept = [&](const char* key) {
+    nlohmann::json out = nlohmann::json::array();
+    if (old.is_object() && old.contains(key) && old[key].is_array())
+      for (const nlohmann::json& s : old[key])
+        if (s.is_object() && s.value("step", 0) <= point.step) out.push_back(s);
+    return out;
+  };
+  summary["steps"] = kept("steps");
+  summary["cutbacks"] = kept("cutbacks");
+  nlohmann::json restarts = nlohmann::json::array();
+  if (old.is_object() && old.contains("restarts") && old["restarts"].is_array())
+    for (const nlohmann::json& r : old["restarts"])
+      if (r.is_object() && r.value("step", 0) <= point.step) restarts.push_back(r);
+  restarts.push_back({{"step", point.step}, {"time", point.time}});
+  summary["restarts"] = restarts;
+  summary["restarted_from_step"] = point.step;
+}
+
 RunResult run_logged(const input::ProblemConfig& config, const RunOptions& options, Timer& timer,
-                     RunResult result, std::size_t removed) {
+                     RunResult result, std::size_t removed,
+                     const std::optional<RestartPoint>& restart) {
   RunTimings& timings = result.timings;
   const mesh::Mesh mesh = build_mesh(config);
   SolidModel model(mesh, describe_model(config, mesh));
@@ -538,6 +631,9 @@ RunResult run_logged(const input::ProblemConfig& config, const RunOptions& optio
   // anything is assembled or solved: a body free to move makes the system singular.
   InterfaceSystem tied(config, mesh, model);
   require_held_in_place(config, mesh, model.description());
+  const std::string text = input_text(config);
+  const std::filesystem::path restart_path = result.output_directory / restart_file_name;
+  if (restart) check_restart(*restart, restart_path, text, config, mesh, tied);
   log::info("mortise: {} | {} nodes, {} cells, {} dofs, {} blocks, {} thread(s)",
             config.title.empty() ? config.source.filename().string() : config.title, mesh.n_nodes(),
             mesh.n_cells(), model.n_dofs(), mesh.blocks.size(), omp_get_max_threads());
@@ -564,6 +660,14 @@ RunResult run_logged(const input::ProblemConfig& config, const RunOptions& optio
       {"checks", nlohmann::json::array()},
       {"status", "running"}};
   const std::filesystem::path summary_path = result.output_directory / summary_file_name;
+  if (restart) {
+    resume_summary(summary, summary_path, *restart);
+    result.restarted_from_step = restart->step;
+    log::info("restart: continuing from step {} (t = {:.6g}) stored in {}", restart->step,
+              restart->time, restart_path.string());
+  }
+  const std::optional<double> resume_up_to =
+      restart ? std::optional<double>(restart->time) : std::nullopt;
   std::optional<ResultWriter> writer;
   std::optional<InterfaceOutput> interface_output;
   std::optional<GlobalValuesCsv> globals;
@@ -571,10 +675,12 @@ RunResult run_logged(const input::ProblemConfig& config, const RunOptions& optio
   if (options.write_files) {
     Timer output_timer;
     writing([&] {
-      writer.emplace(config, mesh, result.output_directory, !tied.tying_interfaces().empty());
-      writer->write_initial();
-      interface_output.emplace(result.output_directory, tied, mesh);
-      globals.emplace(result.output_directory / globals_file_name, config, mesh, tied);
+      writer.emplace(config, mesh, result.output_directory, !tied.tying_interfaces().empty(),
+                     resume_up_to);
+      if (!restart) writer->write_initial();
+      interface_output.emplace(result.output_directory, tied, mesh, resume_up_to);
+      globals.emplace(result.output_directory / globals_file_name, config, mesh, tied,
+                      restart ? restart->step : -1);
       write_json(summary_path, summary);
     });
     timings.output += output_timer.seconds();
@@ -585,6 +691,19 @@ RunResult run_logged(const input::ProblemConfig& config, const RunOptions& optio
   solver::LinearSolver linear(config.solver.linear);
 
   fem::Vector state = tied.initial_state();
+  solver::SteppingStart start;
+  int max_cutbacks_used = 0;
+  if (restart) {
+    state = Eigen::Map<const fem::Vector>(restart->state.data(),
+                                          static_cast<Eigen::Index>(restart->state.size()));
+    for (std::size_t c = 0; c < restart->contacts.size(); ++c)
+      tied.contact_interfaces()[c]->restore(restart->contacts[c].snapshot);
+    tied.restore_contact_pattern(restart->pattern);
+    start = {restart->step, restart->time, restart->next_target, restart->increment,
+             restart->target_cutbacks};
+    max_cutbacks_used = restart->max_cutbacks_used;
+  }
+  bool stop_requested = false;  // RunOptions::stop_after_step
   fem::Vector u = fem::Vector::Zero(model.n_dofs());
   std::vector<InterfaceState> interface_states;
   std::vector<contact::ContactState> contact_states;
@@ -678,6 +797,24 @@ RunResult run_logged(const input::ProblemConfig& config, const RunOptions& optio
       step["wall_seconds"] = step_timer.seconds();
       summary["steps"].push_back(step);
       write_json(summary_path, summary);
+      // Last, so that the restart point never lies ahead of the files written.
+      max_cutbacks_used = std::max(max_cutbacks_used, record.cutbacks);
+      RestartPoint point;
+      point.step = record.step;
+      point.time = record.time;
+      point.next_target = record.next_target;
+      point.increment = record.increment;
+      point.target_cutbacks = record.target_cutbacks;
+      point.max_cutbacks_used = max_cutbacks_used;
+      point.input_text = text;
+      point.times = config.steps.times;
+      point.max_cutbacks = config.steps.max_cutbacks;
+      point.mesh = fingerprint(mesh);
+      point.state.assign(solver_state.data(), solver_state.data() + solver_state.size());
+      for (const auto& ci : tied.contact_interfaces())
+        point.contacts.push_back({ci->name(), ci->snapshot()});
+      point.pattern = tied.contact_pattern();
+      writing([&] { write_restart(restart_path, point); });
       step_output = output_timer.seconds();
       timings.output += step_output;
     }
@@ -686,14 +823,16 @@ RunResult run_logged(const input::ProblemConfig& config, const RunOptions& optio
                 seconds(step_output));
     step_timer.reset();
     step_assembly = step_linear = 0;
+    if (options.stop_after_step > 0 && record.step == options.stop_after_step)
+      stop_requested = true;
   };
   solver::SteppingObserver observer;
   observer.on_iteration = on_iteration;
   observer.on_step = on_step;
   observer.on_cutback = on_cutback;
-  observer.stop = options.stop;
+  observer.stop = [&] { return stop_requested || (options.stop && options.stop()); };
   const solver::SteppingResult stepping =
-      solver::run_steps(tied, state, steps, newton, linear, observer);
+      solver::run_steps(tied, state, steps, newton, linear, observer, start);
   result.n_steps = static_cast<int>(stepping.steps.size());
   result.completed = stepping.completed;
   result.interrupted = stepping.interrupted;
@@ -783,16 +922,21 @@ RunResult run(const input::ProblemConfig& config, const RunOptions& options) {
   result.output_directory = options.output_directory.value_or(config.output.directory);
   std::size_t removed = 0;
   std::optional<log::FileLog> log_file;
+  std::optional<RestartPoint> restart;
+  if (options.restart && !options.write_files)
+    fail("internal error: a restart needs the output directory (write_files)");
   if (options.write_files) {
     // Before anything is read or solved: a folder that cannot be written is reported now.
     prepare_output_directory(result.output_directory);
+    // A restart file that is missing or damaged is reported before anything in the folder changes.
+    if (options.restart) restart = read_restart(result.output_directory / restart_file_name);
     writing([&] {
-      removed = remove_previous_results(result.output_directory);
-      log_file.emplace(result.output_directory / log_file_name);
+      if (!options.restart) removed = remove_previous_results(result.output_directory);
+      log_file.emplace(result.output_directory / log_file_name, options.restart);
     });
   }
   try {
-    return run_logged(config, options, timer, std::move(result), removed);
+    return run_logged(config, options, timer, std::move(result), removed, restart);
   } catch (const std::exception& e) {
     // The caller reports it on the terminal; the log file gets the same line.
     log::file_only(fmt::format("error: {}", e.what()));

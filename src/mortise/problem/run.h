@@ -28,6 +28,14 @@ struct RunOptions {
   /// output are kept, summary.json says "interrupted", exit_interrupted). The command-line
   /// program passes interrupt_requested() (SIGINT, SIGTERM).
   std::function<bool()> stop;
+  /// Continue the run stored in the output directory from its last converged step (restart.bin,
+  /// problem/restart.h) instead of starting at t = 0: its result files are kept and appended to.
+  /// Throws mortise::Error (exit code 3) when there is no restart file, it is damaged, or the
+  /// input changed in a way the restart cannot honour (the message says what changed).
+  bool restart = false;
+  /// Testing: stop (as if interrupted) once step `stop_after_step` and its files are written
+  /// (0: never). The command line's hidden --stop-after-step.
+  int stop_after_step = 0;
 };
 
 /// Exit codes of `mortise` (run() returns the first four and exit_interrupted; the command-line
@@ -50,8 +58,9 @@ inline constexpr const char* summary_file_name = "summary.json";
 inline constexpr const char* log_file_name = "mortise.log";
 
 /// Removes from `directory` the files an earlier run wrote there (only Mortise's own names:
-/// results.pvd, results_<n>.vtu, results.exo, summary.json, mortise.log and their ".tmp"
-/// leftovers; regular files only, no subdirectories). Returns how many were removed.
+/// results.pvd, results_<n>.vtu, results.exo, summary.json, mortise.log, globals.csv, the
+/// interface series, restart.bin and their ".tmp" leftovers; regular files only, no
+/// subdirectories). Returns how many were removed.
 std::size_t remove_previous_results(const std::filesystem::path& directory);
 
 /// Wall-clock seconds of the phases of a run.
@@ -83,7 +92,8 @@ struct RunResult {
   std::filesystem::path output_directory;
   std::string failure;
   int n_steps = 0;
-  bool interrupted = false;  ///< stopped by RunOptions::stop
+  bool interrupted = false;      ///< stopped by RunOptions::stop
+  int restarted_from_step = -1;  ///< RunOptions::restart: the step the run continued from
   double wall_seconds = 0;
   RunTimings timings;
 };

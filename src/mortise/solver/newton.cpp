@@ -157,14 +157,16 @@ NewtonResult newton_solve(NonlinearProblem& problem, double t, fem::Vector& x,
 
 SteppingResult run_steps(NonlinearProblem& problem, fem::Vector& x, const SteppingSettings& steps,
                          const NewtonSettings& newton, LinearSolver& linear_solver,
-                         const SteppingObserver& observer) {
+                         const SteppingObserver& observer, const SteppingStart& start) {
   SteppingResult result;
-  double t = 0;
-  int step = 0;
-  for (double target : steps.times) {
+  double t = start.time;
+  int step = start.step;
+  for (std::size_t k = start.next_target; k < steps.times.size(); ++k) {
+    const double target = steps.times[k];
     MORTISE_CHECK(target > t, "step times must increase (got {} after {})", target, t);
-    int cutbacks = 0;
-    double dt = target - t;
+    const bool resumed = k == start.next_target && start.increment > 0;
+    int cutbacks = resumed ? start.target_cutbacks : 0;
+    double dt = resumed ? start.increment : target - t;
     while (t < target) {
       const double t_next = (target - t <= dt * (1 + 1e-12)) ? target : t + dt;
       fem::Vector x_try = x;
@@ -184,6 +186,10 @@ SteppingResult run_steps(NonlinearProblem& problem, fem::Vector& x, const Steppi
         t = t_next;
         ++step;
         StepRecord record{step, t, cutbacks, std::move(nr)};
+        const bool reached = !(t < target);
+        record.next_target = reached ? k + 1 : k;
+        record.increment = reached ? 0.0 : dt;
+        record.target_cutbacks = reached ? 0 : cutbacks;
         if (observer.on_step) observer.on_step(record, x);
         result.steps.push_back(std::move(record));
         continue;

@@ -71,6 +71,12 @@ struct StepRecord {
   double time = 0;
   int cutbacks = 0;  ///< cutbacks needed to reach this time
   NewtonResult newton;
+  /// Where the load stepping stands after this step (a restart continues from here): the index
+  /// of the target time being worked on (steps.times.size() when done), and, while a target is
+  /// not reached yet, the current increment and the cutbacks made for it.
+  std::size_t next_target = 0;
+  double increment = 0;  ///< 0 when this step reached its target (the next starts afresh)
+  int target_cutbacks = 0;
 };
 
 struct SteppingSettings {
@@ -116,11 +122,21 @@ struct SteppingObserver {
   std::function<bool()> stop;
 };
 
-/// Runs the load steps from t = 0 (x given, usually zero). A failed Newton step is reset
-/// (NonlinearProblem::reset_step) and retried with half the increment, up to max_cutbacks times
-/// in a row; then the run stops.
+/// Where run_steps begins: t = 0 (the default), or a converged step of an earlier run (restart),
+/// as StepRecord::next_target, increment and target_cutbacks describe it.
+struct SteppingStart {
+  int step = 0;  ///< steps completed before
+  double time = 0;
+  std::size_t next_target = 0;
+  double increment = 0;  ///< 0: the full remaining increment to the target
+  int target_cutbacks = 0;
+};
+
+/// Runs the load steps from t = 0 (x given, usually zero), or from `start`. A failed Newton step is
+/// reset (NonlinearProblem::reset_step) and retried with half the increment, up to max_cutbacks
+/// times in a row; then the run stops.
 SteppingResult run_steps(NonlinearProblem& problem, fem::Vector& x, const SteppingSettings& steps,
                          const NewtonSettings& newton, LinearSolver& linear_solver,
-                         const SteppingObserver& observer = {});
+                         const SteppingObserver& observer = {}, const SteppingStart& start = {});
 
 }  // namespace mortise::solver
