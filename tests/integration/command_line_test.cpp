@@ -247,12 +247,14 @@ TEST(CommandLine, RerunningRemovesTheEarlierRunsFilesOnly) {
       write(dir / "second.yaml", cube_input(1, gentle_load + "steps: {end_time: 1, n_steps: 1}\n"));
   const Outcome o = run_cli("run " + second.string() + " -o " + out.string(), dir);
   ASSERT_EQ(o.exit_code, 0) << o.out << o.err;
-  EXPECT_THAT(o.out, HasSubstr("removed 11 result file(s) of an earlier run"));
+  // 5 frames + .pvd + .exo + summary.json + mortise.log + globals.csv + restart.bin + the .tmp
+  EXPECT_THAT(o.out, HasSubstr("removed 12 result file(s) of an earlier run"));
   std::vector<std::string> left;
   for (const auto& entry : fs::directory_iterator(out)) left.push_back(entry.path().filename());
   std::vector<std::string> expected = foreign;
-  for (const char* ours : {"results.pvd", "results_000000.vtu", "results_000001.vtu",
-                           "summary.json", "mortise.log", "globals.csv", "results_000009.vtu"})
+  for (const char* ours :
+       {"results.pvd", "results_000000.vtu", "results_000001.vtu", "summary.json", "mortise.log",
+        "globals.csv", "restart.bin", "results_000009.vtu"})
     expected.push_back(ours);
   EXPECT_THAT(left, ::testing::UnorderedElementsAreArray(expected));
   for (const std::string& name : foreign) EXPECT_EQ(read(out / name), "keep me");

@@ -634,6 +634,7 @@ RunResult run_logged(const input::ProblemConfig& config, const RunOptions& optio
   const std::string text = input_text(config);
   const std::filesystem::path restart_path = result.output_directory / restart_file_name;
   if (restart) check_restart(*restart, restart_path, text, config, mesh, tied);
+  const MeshFingerprint mesh_fingerprint = fingerprint(mesh);
   log::info("mortise: {} | {} nodes, {} cells, {} dofs, {} blocks, {} thread(s)",
             config.title.empty() ? config.source.filename().string() : config.title, mesh.n_nodes(),
             mesh.n_cells(), model.n_dofs(), mesh.blocks.size(), omp_get_max_threads());
@@ -809,7 +810,7 @@ RunResult run_logged(const input::ProblemConfig& config, const RunOptions& optio
       point.input_text = text;
       point.times = config.steps.times;
       point.max_cutbacks = config.steps.max_cutbacks;
-      point.mesh = fingerprint(mesh);
+      point.mesh = mesh_fingerprint;
       point.state.assign(solver_state.data(), solver_state.data() + solver_state.size());
       for (const auto& ci : tied.contact_interfaces())
         point.contacts.push_back({ci->name(), ci->snapshot()});
