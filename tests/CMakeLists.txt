@@ -56,6 +56,12 @@ if(Python3_Interpreter_FOUND)
     COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/examples/edge_contact/compare.py
       --run ${PROJECT_BINARY_DIR}/bin/mortise ${PROJECT_BINARY_DIR}/edge_contact --check)
   set_tests_properties(EdgeContact.ThreeFormulations PROPERTIES TIMEOUT 600)
+  # Crossed edges (seed fig. 4.23) at 90 and 45 degrees: point contact, normal force = reaction,
+  # no penetration, one active node, quadratic Newton.
+  add_test(NAME EdgeToEdgeCrossed.ForceEqualsReaction
+    COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/examples/edge_to_edge_crossed/check.py
+      ${PROJECT_BINARY_DIR}/bin/mortise ${PROJECT_BINARY_DIR}/edge_to_edge_crossed)
+  set_tests_properties(EdgeToEdgeCrossed.ForceEqualsReaction PROPERTIES TIMEOUT 300)
 
   # Mutation fuzzing of the readers through the program (scripts/fuzz.py, docs/reliability.md):
   # a fixed seed, about 300 mutated YAML, Gmsh 4.1/2.2 and Exodus inputs and the regression

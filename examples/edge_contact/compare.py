@@ -8,7 +8,9 @@ traction range at the end (line load along the edge for point_line_surface, surf
 for the others), the total contact force and the Newton iterations per step.
 
   python3 compare.py RESULTS_PLS RESULTS_MORTAR RESULTS_NTS [--check]
-  python3 compare.py --run MORTISE OUT [--check]   (runs the three inputs into OUT/<name>)
+  python3 compare.py --run MORTISE OUT [--check]   (runs the three inputs into OUT/<name>, and
+                                                  edge_contact_hex20.yaml: point_line_surface on
+                                                  quadratic elements, checked like the linear one)
 
 --check asserts what the seed reports: point_line_surface does not penetrate (node penetration
 <= 1e-8 x element size) and gives a constant line load along the edge (relative spread below
@@ -73,24 +75,26 @@ def main(argv):
         mortise, out = paths
         here = os.path.dirname(os.path.abspath(__file__))
         paths = []
-        for name in ["edge_contact", "edge_contact_mortar", "edge_contact_nts"]:
+        for name in ["edge_contact", "edge_contact_mortar", "edge_contact_nts",
+                     "edge_contact_hex20"]:
             target = os.path.join(out, name)
             subprocess.run([mortise, "run", os.path.join(here, name + ".yaml"), "-o", target],
                            check=True, stdout=subprocess.DEVNULL)
             paths.append(target)
-    if len(paths) != 3:
+    if len(paths) not in (3, 4):
         sys.exit(__doc__)
-    rows = [row(n, load(p)) for n, p in zip(["point_line_surface", "mortar", "node_to_segment"],
-                                            paths)]
-    print(f"{'formulation':20s} {'first':>5s} {'max node penetration':>21s} "
+    names = ["point_line_surface", "mortar", "node_to_segment", "point_line_surface hex20"]
+    rows = [row(n, load(p)) for n, p in zip(names, paths)]
+    print(f"{'formulation':26s} {'first':>5s} {'max node penetration':>21s} "
           f"{'traction min':>13s} {'max':>13s} {'':9s} {'F_z':>12s} rate  iterations")
     for r in rows:
-        print(f"{r['name']:20s} {r['first']:5d} {r['pen']:21.3e} {r['t_min']:13.6g} "
+        print(f"{r['name']:26s} {r['first']:5d} {r['pen']:21.3e} {r['t_min']:13.6g} "
               f"{r['t_max']:13.6g} {r['kind']:9s} {r['fz']:12.6g} {r['rate']:4.2f}  {r['iters']}")
     if not check:
         return 0
     failures = []
-    pls, mortar, nts = rows
+    pls, mortar, nts = rows[:3]
+    combined = [pls] + rows[3:]
     for r in rows:
         if r["status"] != "ok":
             failures.append(f"{r['name']}: status {r['status']}")
@@ -98,11 +102,12 @@ def main(argv):
             failures.append(f"{r['name']}: slave force {r['fz']} != -master force {r['mz']}")
         if not r["rate"] > 1.8:
             failures.append(f"{r['name']}: observed Newton order {r['rate']:.2f} <= 1.8")
-    if not pls["pen"] <= 1e-8 * H:
-        failures.append(f"point_line_surface penetrates by {pls['pen']:.3e}")
-    spread = (pls["t_max"] - pls["t_min"]) / pls["t_max"]
-    if not spread < 1e-8:
-        failures.append(f"point_line_surface line load not constant: spread {spread:.2e}")
+    for r in combined:
+        if not r["pen"] <= 1e-8 * H:
+            failures.append(f"{r['name']} penetrates by {r['pen']:.3e}")
+        spread = (r["t_max"] - r["t_min"]) / r["t_max"]
+        if not spread < 1e-8:
+            failures.append(f"{r['name']} line load not constant: spread {spread:.2e}")
     if not abs(nts["t_max"] - nts["t_min"]) >= 0.0:
         failures.append("node_to_segment traction range missing")
     for f in failures:

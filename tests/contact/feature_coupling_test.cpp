@@ -266,5 +266,144 @@ INSTANTIATE_TEST_SUITE_P(Faces, FeatureCouplingCase,
                                   std::string(name(param_info.param.formulation));
                          });
 
+/// Two wedges (ridges of two quad4 faces each, 3 segments long): the slave's ridge along x at
+/// z = 0 pointing down, the master's ridge rotated by `angle` degrees about z, `gap` below, its
+/// nodes randomly perturbed. Slave ridge: ends point nodes, inner nodes line nodes.
+Patch make_ridges(double angle, double gap, double perturbation) {
+  Patch p;
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> d(-perturbation, perturbation);
+  const double c = std::cos(angle * M_PI / 180), sn = std::sin(angle * M_PI / 180);
+  std::vector<mortar::FaceNodes> faces[2];
+  for (int side = 0; side < 2; ++side) {  // 0 slave (above), 1 master (below)
+    const Index base = static_cast<Index>(p.x.size() / 3);
+    const double up = side == 0 ? 1.0 : -1.0;
+    for (int row = 0; row < 3; ++row)  // row 0: y = -1, 1: ridge, 2: y = +1
+      for (int i = 0; i < 4; ++i) {
+        const double x = -1.5 + i + (side == 1 ? 0.37 : 0.0);
+        const double y = row - 1.0;
+        const double zz = (row == 1 ? 0.0 : up) + (side == 1 ? -gap : 0.0);
+        double px = x, py = y;
+        if (side == 1) {
+          px = c * x - sn * y + 0.3;  // the ridges cross at x = 0.3, inside a slave segment
+          py = sn * x + c * y;
+        }
+        p.x.insert(p.x.end(), {px + d(rng), py + d(rng), zz + (row == 1 ? 0.0 : d(rng))});
+      }
+    for (int row = 0; row < 2; ++row)
+      for (int i = 0; i < 3; ++i) {
+        mortar::FaceNodes f;
+        f.type = CellType::quad4;
+        const Index a = base + 4 * row + i;
+        f.nodes = {a, a + 1, a + 5, a + 4};
+        // Outward normal: away from the body (slave body above: normals pointing down).
+        const Vec3 x0(&p.x[3 * f.nodes[0]]), x1(&p.x[3 * f.nodes[1]]), x3(&p.x[3 * f.nodes[3]]);
+        const Vec3 n = (x1 - x0).cross(x3 - x0);
+        if ((side == 0 && n.z() > 0) || (side == 1 && n.z() < 0)) std::swap(f.nodes[1], f.nodes[3]);
+        faces[side].push_back(f);
+      }
+  }
+  p.surfaces = make_contact_surfaces(faces[0], faces[1], mortar::MultiplierKind::dual, p.x);
+  ContactSurfaces& s = p.surfaces;
+  s.formulation = Formulation::point_line_surface;
+  s.node_class.assign(s.n_slave(), 1);
+  for (int i = 0; i < 3; ++i) {
+    LineSegment seg;
+    seg.nodes = {s.slave_local(4 + i), s.slave_local(5 + i), -1};
+    s.segments.push_back(seg);
+    LineSegment me;
+    me.nodes = {12 + 4 + i, 12 + 5 + i, -1};
+    s.master_segments.push_back(me);
+  }
+  for (int i = 0; i < 4; ++i) s.node_class[s.slave_local(4 + i)] = (i == 0 || i == 3) ? 3 : 2;
+  s.face_removed.assign(s.slave_faces.size(), 0u);
+  for (std::size_t f = 0; f < s.slave_faces.size(); ++f)
+    for (int i = 0; i < 4; ++i)
+      if (s.node_class[s.slave_local(s.slave_faces[f].nodes[i])] >= 2)
+        s.face_removed[f] |= mortar::NodeMask{1} << i;
+  return p;
+}
+
+class EdgeToEdge : public ::testing::TestWithParam<double> {};
+
+// Crossing (60 degrees) and nearly parallel (5 degrees) ridges: the edge rows exist, and their
+// gaps, normals and K_c match central differences.
+TEST_P(EdgeToEdge, LinearisationMatchesFiniteDifferences) {
+  Patch p = make_ridges(GetParam(), 0.01, 0.02);
+  const ContactSurfaces& s = p.surfaces;
+  const Index ns = s.n_slave();
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> d(-1.0, 1.0);
+  std::vector<Vec3> z(ns);
+  for (Vec3& v : z) v = Vec3(0.1 * d(rng), 0.1 * d(rng), -1.0 + 0.1 * d(rng));
+  const std::vector<char> all(ns, 1);
+  ContactGeometryOptions options = options_for(s);
+  const std::vector<Vec3> axes(ns, Vec3::UnitX());
+  const ContactGeometry g = evaluate_contact(s, p.x, z, all, axes, options);
+  Index rows = 0;
+  for (Index j = 0; j < ns; ++j)
+    if (s.node_class[j] == 2 && g.D_feature.row(j).nonZeros() > 0) {
+      ++rows;
+      EXPECT_GT(g.gap[j] / g.D[j], 0.0) << "node " << j;  // the ridges do not touch
+      EXPECT_LT(g.normal[j].z(), -0.8) << "node " << j;   // -(common normal), downwards
+    }
+  ASSERT_GE(rows, 1);
+  const Index n = static_cast<Index>(p.x.size());
+  Eigen::MatrixXd dgap = Eigen::MatrixXd::Zero(ns, n), Kc = Eigen::MatrixXd::Zero(n, n);
+  Eigen::MatrixXd dn = Eigen::MatrixXd::Zero(3 * ns, n);
+  for (Index j = 0; j < ns; ++j) {
+    for (std::size_t k = 0; k < g.dgap[j].dof.size(); ++k)
+      dgap(j, g.dgap[j].dof[k]) += g.dgap[j].value[k];
+    if (s.node_class[j] != 2 || g.D_feature.row(j).nonZeros() == 0) continue;
+    for (const auto& b : g.dframe[j])
+      for (int r = 0; r < 3; ++r)
+        for (int col = 0; col < 3; ++col) dn(3 * j + r, 3 * b.node + col) += b.dn(r, col);
+  }
+  for (const Triplet& t : g.K_c) Kc(t.row(), t.col()) += t.value();
+  Eigen::MatrixXd dgap_fd(ns, n), Kc_fd(n, n), dn_fd = Eigen::MatrixXd::Zero(3 * ns, n);
+  const double h = 1e-6;
+  const std::vector<char> none(ns, 0);
+  const std::vector<Vec3> no_z(ns, Vec3::Zero());
+  for (Index k = 0; k < n; ++k) {
+    std::vector<double> xp = p.x, xm = p.x;
+    xp[k] += h;
+    xm[k] -= h;
+    const ContactGeometry gp = evaluate_contact(s, xp, no_z, none, axes, options);
+    const ContactGeometry gm = evaluate_contact(s, xm, no_z, none, axes, options);
+    for (Index j = 0; j < ns; ++j) {
+      dgap_fd(j, k) = (gp.gap[j] - gm.gap[j]) / (2 * h);
+      if (s.node_class[j] == 2 && g.D_feature.row(j).nonZeros() > 0)
+        for (int r = 0; r < 3; ++r)
+          dn_fd(3 * j + r, k) = (gp.normal[j][r] - gm.normal[j][r]) / (2 * h);
+    }
+    const std::vector<double> fp = contact_force(p, gp, z), fm = contact_force(p, gm, z);
+    for (Index i = 0; i < n; ++i) Kc_fd(i, k) = (fp[i] - fm[i]) / (2 * h);
+  }
+  const double gap_error = (dgap - dgap_fd).cwiseAbs().maxCoeff() / dgap_fd.cwiseAbs().maxCoeff();
+  const double kc_error = (Kc - Kc_fd).cwiseAbs().maxCoeff() / Kc_fd.cwiseAbs().maxCoeff();
+  {
+    Index r, c;
+    (dgap - dgap_fd).cwiseAbs().maxCoeff(&r, &c);
+    std::printf("worst dgap entry: slave node %ld (class %d), dof %ld: %.6e vs fd %.6e\n",
+                static_cast<long>(s.slave_nodes[r]), s.node_class[r], static_cast<long>(c),
+                dgap(r, c), dgap_fd(r, c));
+  }
+  const double dn_error = dn_fd.cwiseAbs().maxCoeff() > 0
+                              ? (dn - dn_fd).cwiseAbs().maxCoeff() / dn_fd.cwiseAbs().maxCoeff()
+                              : (dn - dn_fd).cwiseAbs().maxCoeff();
+  EXPECT_LT(gap_error, 1e-6);
+  EXPECT_LT(kc_error, 1e-6);
+  EXPECT_LT(dn_error, 1e-6);
+  std::printf(
+      "ridges at %.0f degrees: %ld edge rows, |dgap - fd| %.2e, |K_c - fd| %.2e, "
+      "|dn - fd| %.2e\n",
+      GetParam(), static_cast<long>(rows), gap_error, kc_error, dn_error);
+}
+
+INSTANTIATE_TEST_SUITE_P(Angles, EdgeToEdge, ::testing::Values(60.0, 5.0),
+                         [](const ::testing::TestParamInfo<double>& param_info) {
+                           return "deg" + std::to_string(static_cast<int>(param_info.param));
+                         });
+
 }  // namespace
 }  // namespace mortise::contact

@@ -177,6 +177,7 @@ ContactGeometry evaluate_contact(const ContactSurfaces& surfaces,
   // Integration points of every pair (values), grouped by slave face.
   mortar::InterfacePointsOptions point_options = options.points;
   point_options.opposing_only = true;
+  point_options.opposing_limit = 0.1;
   const mortar::InterfacePoints points = mortar::integrate_interface(
       surfaces.slave_faces, surfaces.master_faces, coordinates, point_options);
   g.statistics = points.statistics;

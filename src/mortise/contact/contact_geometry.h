@@ -67,6 +67,8 @@ struct ContactSurfaces {
   std::vector<unsigned char> node_class;
   /// The feature-edge segments (point_line_surface).
   std::vector<LineSegment> segments;
+  /// The master side's feature-edge segments (global node ids), for edge-to-edge contact.
+  std::vector<LineSegment> master_segments;
   /// Per slave face: the nodes without a surface multiplier (line and point nodes).
   std::vector<mortar::NodeMask> face_removed;
 

@@ -192,6 +192,16 @@ void ContactInterface::setup_formulation(const mesh::Mesh& mesh, const ContactSp
     for (int k = 0; k < e.n_nodes; ++k) seg.nodes[k] = surfaces_.slave_local(e.nodes[k]);
     surfaces_.segments.push_back(seg);
   }
+  // The master's feature edges (ridges), for edge-to-edge contact.
+  mesh::FeatureOptions master_options;
+  master_options.angle_degrees = spec.settings.feature_angle;
+  for (const mesh::FeatureEdge& e :
+       mesh::detect_features(mesh, surfaces_.master_faces, master_options).edges) {
+    LineSegment seg;
+    seg.n_nodes = e.n_nodes;
+    seg.nodes = e.nodes;
+    surfaces_.master_segments.push_back(seg);
+  }
   surfaces_.face_removed.assign(surfaces_.slave_faces.size(), 0u);
   for (std::size_t f = 0; f < surfaces_.slave_faces.size(); ++f) {
     const mortar::FaceNodes& face = surfaces_.slave_faces[f];
@@ -201,8 +211,9 @@ void ContactInterface::setup_formulation(const mesh::Mesh& mesh, const ContactSp
   }
   const std::array<Index, 4> n = class_counts();
   log::info(
-      "  contact {}: point_line_surface: {} surface, {} line, {} point nodes, {} edge segments",
-      name_, n[1], n[2], n[3], surfaces_.segments.size());
+      "  contact {}: point_line_surface: {} surface, {} line, {} point nodes, {} edge segments, "
+      "{} master edge segments",
+      name_, n[1], n[2], n[3], surfaces_.segments.size(), surfaces_.master_segments.size());
 }
 
 std::array<Index, 4> ContactInterface::class_counts() const {
@@ -525,7 +536,8 @@ ContactState ContactInterface::state() const {
     }
   for (Index k = 0; k < ns; ++k)
     s.traction[k] = column[k] > 1e-10 * h * h ? Vec3(s.traction[k] / column[k]) : Vec3::Zero();
-  // Line multipliers: nodal force over the tributary length; point multipliers: the force.
+  // Line multipliers: nodal force over the tributary length of the active line rows; point
+  // multipliers: the force.
   s.multiplier_class = surfaces_.node_class;
   s.line_traction.assign(ns, Vec3::Zero());
   s.point_force.assign(ns, Vec3::Zero());
@@ -538,7 +550,9 @@ ContactState ContactInterface::state() const {
         s.traction[j] = z_[j] / tributary_[j];
       continue;
     }
-    if (c != 2) continue;
+    // Active line rows only: an inactive row (z = 0) would dilute the load at the nodes it
+    // shares with active ones (the vertices at the ends of a contact edge).
+    if (c != 2 || !active_[j]) continue;
     for (RowMatrix::InnerIterator it(g.D_feature, j); it; ++it) {
       s.line_traction[it.col()] += it.value() * z_[j];
       length[it.col()] += it.value();

@@ -9,6 +9,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <unordered_map>
 
 #include "mortise/base/error.h"
 #include "mortise/fem/quadrature.h"
@@ -88,12 +89,32 @@ const LineMatrix& line_dual(int n) {
   return table[n == 2 ? 0 : 1];
 }
 
+/// The line multiplier coefficients of a segment (1D dual or standard), with the point nodes
+/// removed (their functions given to the segment's other nodes); false if all are point nodes.
+bool segment_coefficients(const ContactSurfaces& surfaces, const LineSegment& seg, LineMatrix& A) {
+  const int n_e = seg.n_nodes;
+  A = surfaces.kind == mortar::MultiplierKind::dual ? line_dual(n_e) : LineMatrix::Identity();
+  int n_removed = 0;
+  for (int k = 0; k < n_e; ++k) n_removed += surfaces.node_class[seg.nodes[k]] == 3;
+  if (n_removed == n_e) return false;
+  if (n_removed > 0) {
+    Eigen::RowVector3d removed = Eigen::RowVector3d::Zero();
+    for (int k = 0; k < n_e; ++k)
+      if (surfaces.node_class[seg.nodes[k]] == 3) removed += A.row(k);
+    for (int k = 0; k < n_e; ++k)
+      A.row(k) = surfaces.node_class[seg.nodes[k]] == 3
+                     ? Eigen::RowVector3d::Zero()
+                     : Eigen::RowVector3d(A.row(k) + removed / double(n_e - n_removed));
+  }
+  return true;
+}
+
 /// The closest point of `x` on `face` in T (Newton in double, one AD step at the solution);
 /// returns false if it did not converge.
 template <typename T>
 bool project_closest(const mortar::Face<T>& face, const V3<T>& x, const double* guess, T* xi) {
-  xi[0] = T(guess[0]);
-  xi[1] = T(guess[1]);
+  xi[0] = mortar::constant_like(guess[0], x[0], face.x[0][0]);
+  xi[1] = mortar::constant_like(guess[1], x[0], face.x[0][0]);
   return mortar::closest_point(face, x, xi) == mortar::ProjectionStatus::converged;
 }
 
@@ -289,7 +310,8 @@ bool integrate_line_pair(int n_e, const std::array<V3<T>, 3>& x_s, const mortar:
     return s;
   };
   // Breakpoints: the roots of every f_e in (-1, 1).
-  std::vector<std::pair<double, T>> points = {{-1.0, T(-1.0)}, {1.0, T(1.0)}};
+  std::vector<std::pair<double, T>> points = {{-1.0, mortar::constant_like(-1.0, x_s[0][0])},
+                                              {1.0, mortar::constant_like(1.0, x_s[0][0])}};
   for (int e = 0; e < n_v; ++e) {
     if (n_e == 2) {
       const T d = f[e][1] - f[e][0];
@@ -416,6 +438,488 @@ MasterPoint nearest_master_point(std::span<const mortar::FaceNodes> master_faces
   return best;
 }
 
+// --- edge-to-edge ----------------------------------------------------------------------------
+
+namespace {
+
+/// Segment geometry at eta: position, tangent dx/deta, second derivative.
+template <typename T>
+void segment_point(int n, const std::array<V3<T>, 3>& x, const T& eta, V3<T>& p, V3<T>& t,
+                   V3<T>& tt) {
+  T N[3], dN[3];
+  line_shape(n, eta, N, dN);
+  p = x[0] * N[0];
+  t = x[0] * dN[0];
+  for (int k = 1; k < n; ++k) {
+    p += x[k] * N[k];
+    t += x[k] * dN[k];
+  }
+  if (n == 3) {
+    tt = x[0] + x[1] - 2.0 * x[2];
+  } else {
+    tt = V3<T>::Zero();
+  }
+}
+
+template <typename T>
+std::array<V3<double>, 3> values3(const std::array<V3<T>, 3>& x) {
+  std::array<V3<double>, 3> out;
+  for (int k = 0; k < 3; ++k) out[k] = mortar::vec_values(x[k]);
+  return out;
+}
+
+/// Closest point on a master edge (n_m nodes) of point x: theta (Newton in double, then one step
+/// in T at the solution, so that theta carries the derivatives of the converged solution).
+template <typename T>
+bool edge_closest(int n_m, const std::array<V3<T>, 3>& xm, const V3<T>& x, double guess, T& theta) {
+  const std::array<V3<double>, 3> xd = values3(xm);
+  const Vec3 pd = mortar::vec_values(x);
+  double th = guess, J = 1.0;
+  bool converged = false;
+  for (int it = 0; it < 30; ++it) {
+    Vec3 p, t, tt;
+    segment_point(n_m, xd, th, p, t, tt);
+    const Vec3 r = p - pd;
+    J = t.dot(t) + r.dot(tt);
+    if (!(std::abs(J) > 1e-300)) return false;
+    const double d = r.dot(t) / J;
+    th -= d;
+    if (std::abs(th) > 1e3) return false;
+    if (std::abs(d) < 1e-13) {
+      converged = true;
+      break;
+    }
+  }
+  if (!converged) return false;
+  if constexpr (std::is_same_v<T, double>) {
+    theta = th;
+  } else {
+    V3<T> p, t, tt;
+    const T th_t = mortar::constant_like(th, xm[0][0], x[0]);
+    segment_point(n_m, xm, th_t, p, t, tt);
+    theta = th_t - (p - x).dot(t) / J;
+  }
+  return true;
+}
+
+/// Closest points (eta on the slave segment, theta on the master edge) of two non-parallel
+/// edges: (x_s - x_m) . t_s = 0, (x_s - x_m) . t_m = 0.
+template <typename T>
+bool crossing_points(int n_s, const std::array<V3<T>, 3>& xs, int n_m,
+                     const std::array<V3<T>, 3>& xm, T& eta, T& theta) {
+  const std::array<V3<double>, 3> sd = values3(xs), md = values3(xm);
+  double e = 0.0, th = 0.0;
+  Eigen::Matrix2d J;
+  bool converged = false;
+  for (int it = 0; it < 30; ++it) {
+    Vec3 ps, ts, tts, pm, tm, ttm;
+    segment_point(n_s, sd, e, ps, ts, tts);
+    segment_point(n_m, md, th, pm, tm, ttm);
+    const Vec3 r = ps - pm;
+    const Eigen::Vector2d F(r.dot(ts), r.dot(tm));
+    J << ts.dot(ts) + r.dot(tts), -tm.dot(ts), ts.dot(tm), -tm.dot(tm) + r.dot(ttm);
+    if (!(std::abs(J.determinant()) > 1e-14 * ts.squaredNorm() * tm.squaredNorm())) return false;
+    const Eigen::Vector2d d = J.inverse() * F;
+    e -= d[0];
+    th -= d[1];
+    if (std::abs(e) > 1e3 || std::abs(th) > 1e3) return false;
+    if (std::abs(d[0]) + std::abs(d[1]) < 1e-13) {
+      converged = true;
+      break;
+    }
+  }
+  if (!converged) return false;
+  if constexpr (std::is_same_v<T, double>) {
+    eta = e;
+    theta = th;
+  } else {
+    V3<T> ps, ts, tts, pm, tm, ttm;
+    const T e_t = mortar::constant_like(e, xs[0][0], xm[0][0]);
+    const T th_t = mortar::constant_like(th, xs[0][0], xm[0][0]);
+    segment_point(n_s, xs, e_t, ps, ts, tts);
+    segment_point(n_m, xm, th_t, pm, tm, ttm);
+    const V3<T> r = ps - pm;
+    const T F0 = r.dot(ts), F1 = r.dot(tm);
+    const Eigen::Matrix2d Ji = J.inverse();
+    eta = e_t - (Ji(0, 0) * F0 + Ji(0, 1) * F1);
+    theta = th_t - (Ji(1, 0) * F0 + Ji(1, 1) * F1);
+  }
+  return true;
+}
+
+}  // namespace
+
+/// Edge-to-edge contact of slave feature segments with master feature edges (the master's ridge
+/// lines), for segments that see no master face (a slave edge over a convex master ridge
+/// projects outside both faces next to it):
+///  * nearly parallel edges (angle below 17.5 degrees): line integration along the part of the
+///    slave segment whose closest master-edge point lies on the edge, with the gap along the
+///    master's averaged normal field on the edge (the ridge's bisector), into the line rows;
+///  * crossing edges: the closest points of the two lines inside both; the constraint
+///    g = n_c . (x_s - x_m) along the common normal n_c = t_s x t_m (pointing out of the master)
+///    goes to the slave node nearest to the crossing (D_jk = N_k(eta), M_jl = N_l(theta)), one
+///    crossing per node, only at nodes without other point or line rows.
+struct Crossing {
+  Index segment = -1, edge = -1;
+  double distance = INFINITY;
+};
+
+/// Candidate (slave segment, master edge) pairs by boxes (CSR over slave segments).
+static Candidates edge_candidates(const ContactSurfaces& surfaces,
+                                  std::span<const double> coordinates, double radius) {
+  std::vector<mortar::FaceNodes> slave_boxes, master_boxes;
+  for (const LineSegment& seg : surfaces.segments) {
+    std::array<Index, 3> gid{};
+    for (int k = 0; k < seg.n_nodes; ++k) gid[k] = surfaces.slave_nodes[seg.nodes[k]];
+    slave_boxes.push_back(box_face(std::span<const Index>(gid.data(), seg.n_nodes)));
+  }
+  for (const LineSegment& seg : surfaces.master_segments)
+    master_boxes.push_back(
+        box_face(std::span<const Index>(seg.nodes.data(), static_cast<std::size_t>(seg.n_nodes))));
+  return search(slave_boxes, master_boxes, coordinates, radius);
+}
+
+/// Crossings of slave segments with master edges (angle above 17.5 degrees, closest points
+/// inside both, within the search radius), per slave node: the nearest crossing whose nearest
+/// segment node it is. Nodes with point rows (`has_row`) and surface nodes take none.
+static std::vector<Crossing> find_crossings(const ContactSurfaces& surfaces,
+                                            std::span<const double> coordinates,
+                                            const Candidates& candidates,
+                                            std::span<const char> has_row, double radius) {
+  const Index ns = surfaces.n_slave();
+  const auto at = [&](Index global) {
+    return Vec3(Eigen::Map<const Vec3>(&coordinates[3 * global]));
+  };
+  std::vector<Crossing> crossing(ns);
+  for (std::size_t s = 0; s < surfaces.segments.size(); ++s) {
+    const LineSegment& seg = surfaces.segments[s];
+    const int n_e = seg.n_nodes;
+    std::array<Vec3, 3> xs;
+    for (int k = 0; k < n_e; ++k) xs[k] = at(surfaces.slave_nodes[seg.nodes[k]]);
+    const Vec3 ts = xs[1] - xs[0];
+    for (Index e : candidates.of(static_cast<Index>(s))) {
+      const LineSegment& me = surfaces.master_segments[e];
+      const int n_m = me.n_nodes;
+      std::array<Vec3, 3> xm;
+      for (int l = 0; l < n_m; ++l) xm[l] = at(me.nodes[l]);
+      const Vec3 tmv = xm[1] - xm[0];
+      if (ts.cross(tmv).norm() / (ts.norm() * tmv.norm()) < 0.3) continue;
+      double eta = 0, theta = 0;
+      if (!crossing_points(n_e, xs, n_m, xm, eta, theta)) continue;
+      if (std::abs(eta) > 1.0 || std::abs(theta) > 1.0) continue;
+      Vec3 ps, t1, t2, pm, t3, t4;
+      segment_point(n_e, xs, eta, ps, t1, t2);
+      segment_point(n_m, xm, theta, pm, t3, t4);
+      const double distance = (ps - pm).norm();
+      if (distance > radius) continue;
+      const int k = n_e == 2 ? (eta < 0 ? 0 : 1) : (eta < -0.5 ? 0 : eta > 0.5 ? 1 : 2);
+      const Index j = seg.nodes[k];
+      if (has_row[j] || surfaces.node_class[j] < 2) continue;
+      if (distance < crossing[j].distance) crossing[j] = {static_cast<Index>(s), e, distance};
+    }
+  }
+  return crossing;
+}
+
+/// Per slave segment: whether a nearly parallel master edge (angle below 17.5 degrees) lies
+/// within the search radius with an overlap (the slave segment's closest-point parameters on the
+/// edge reach into [-1, 1]). Such segments are integrated along that edge instead of against
+/// the master faces (edge-to-edge contact over a ridge).
+static std::vector<char> find_parallel(const ContactSurfaces& surfaces,
+                                       std::span<const double> coordinates,
+                                       const Candidates& candidates, double radius) {
+  const auto at = [&](Index global) {
+    return Vec3(Eigen::Map<const Vec3>(&coordinates[3 * global]));
+  };
+  std::vector<char> parallel(surfaces.segments.size(), 0);
+  for (std::size_t s = 0; s < surfaces.segments.size(); ++s) {
+    const LineSegment& seg = surfaces.segments[s];
+    std::array<Vec3, 3> xs;
+    for (int k = 0; k < seg.n_nodes; ++k) xs[k] = at(surfaces.slave_nodes[seg.nodes[k]]);
+    const Vec3 ts = xs[1] - xs[0];
+    for (Index e : candidates.of(static_cast<Index>(s))) {
+      const LineSegment& me = surfaces.master_segments[e];
+      std::array<Vec3, 3> xm;
+      for (int l = 0; l < me.n_nodes; ++l) xm[l] = at(me.nodes[l]);
+      const Vec3 tmv = xm[1] - xm[0];
+      if (ts.cross(tmv).norm() / (ts.norm() * tmv.norm()) >= 0.3) continue;
+      double th0 = 0, th1 = 0;
+      if (!edge_closest(me.n_nodes, xm, xs[0], 0.0, th0) ||
+          !edge_closest(me.n_nodes, xm, xs[1], 0.0, th1))
+        continue;
+      // Overlap: the fraction of the slave segment whose projection lies on the master edge
+      // (theta affine in eta); a mere touching of segment ends does not count.
+      const double t_lo = std::max(std::min(th0, th1), -1.0),
+                   t_hi = std::min(std::max(th0, th1), 1.0);
+      if (!(t_hi - t_lo > 0.1 * std::abs(th1 - th0))) continue;
+      Vec3 p, t, tt;
+      segment_point(me.n_nodes, xm, std::clamp(0.5 * (th0 + th1), -1.0, 1.0), p, t, tt);
+      const Vec3 mid = 0.5 * (xs[0] + xs[1]);
+      const Vec3 off = (mid - p) - (mid - p).dot(t.normalized()) * t.normalized();
+      if (off.norm() <= radius) parallel[s] = 1;
+    }
+  }
+  return parallel;
+}
+
+static void add_edge_couplings(const ContactSurfaces& surfaces, std::span<const double> coordinates,
+                               std::span<const Vec3> z, std::span<const char> linearize,
+                               std::span<const Vec3> reference_axes,
+                               const FeatureCouplingOptions& options,
+                               const mortar::NodalNormals& master_normals,
+                               std::span<const char> parallel, const Candidates& candidates,
+                               std::span<const Crossing> crossing, ContactGeometry& g,
+                               std::vector<Triplet>& td, std::vector<Triplet>& tm) {
+  const Index ns = surfaces.n_slave();
+  const auto at = [&](Index global) {
+    return Vec3(Eigen::Map<const Vec3>(&coordinates[3 * global]));
+  };
+  LineMatrix A;
+  const fem::QuadratureRule& rule = fem::gauss_legendre(options.line_points);
+  for (std::size_t s = 0; s < surfaces.segments.size(); ++s) {
+    if (!parallel[s]) continue;
+    const LineSegment& seg = surfaces.segments[s];
+    const int n_e = seg.n_nodes;
+    std::array<Vec3, 3> xs;
+    for (int k = 0; k < n_e; ++k) xs[k] = at(surfaces.slave_nodes[seg.nodes[k]]);
+    const Vec3 ts = xs[1] - xs[0];
+    for (Index e : candidates.of(static_cast<Index>(s))) {
+      const LineSegment& me = surfaces.master_segments[e];
+      const int n_m = me.n_nodes;
+      std::array<Vec3, 3> xm;
+      for (int l = 0; l < n_m; ++l) xm[l] = at(me.nodes[l]);
+      const Vec3 tmv = xm[1] - xm[0];
+      const double sine = ts.cross(tmv).norm() / (ts.norm() * tmv.norm());
+      if (sine >= 0.3) continue;  // crossing: below
+      // Nearly parallel: line integration along the master edge.
+      if (!segment_coefficients(surfaces, seg, A)) continue;
+      Variables vars;
+      vars.normals = &master_normals;
+      for (int k = 0; k < n_e; ++k) vars.nodes[k] = surfaces.slave_nodes[seg.nodes[k]];
+      for (int l = 0; l < n_m; ++l) vars.nodes[n_e + l] = vars.normal_nodes[l] = me.nodes[l];
+      vars.n_nodes = n_e + n_m;
+      vars.n_normals = n_m;
+      const int n_d = vars.n_variables();
+      std::array<V3<AD>, 3> xs_ad, xm_ad;
+      for (int k = 0; k < n_e; ++k) xs_ad[k] = seeded_point<AD>(xs[k], 3 * k, n_d);
+      for (int l = 0; l < n_m; ++l) xm_ad[l] = seeded_point<AD>(xm[l], 3 * (n_e + l), n_d);
+      std::array<V3<AD>, 3> nm_ad;
+      for (int l = 0; l < n_m; ++l) {
+        const Vec3& n = master_normals.normals[master_normals.find(me.nodes[l])];
+        for (int c = 0; c < 3; ++c)
+          nm_ad[l][c] = mortar::ad_variable(n[c], n_d, 3 * (n_e + n_m) + 3 * l + c);
+      }
+      // The part of the segment whose master-edge parameter lies in [-1, 1]: theta is affine in
+      // eta for straight edges (endpoints by projection; curved edges: the chord's map).
+      AD th0, th1;
+      if (!edge_closest(n_m, xm_ad, xs_ad[0], 0.0, th0) ||
+          !edge_closest(n_m, xm_ad, xs_ad[1], 0.0, th1))
+        continue;
+      const AD slope = (th1 - th0) * 0.5;  // d theta / d eta
+      if (std::abs(slope.value()) < 1e-14) continue;
+      AD lo = (-1.0 - th0) / slope - 1.0, hi = (1.0 - th0) / slope - 1.0;
+      if (lo.value() > hi.value()) std::swap(lo, hi);
+      if (lo.value() < -1.0) lo = mortar::constant_like(-1.0, xs_ad[0][0]);
+      if (hi.value() > 1.0) hi = mortar::constant_like(1.0, xs_ad[0][0]);
+      if (!(hi.value() - lo.value() > 2.0 * options.sliver_fraction)) continue;
+      Eigen::Matrix<AD, 3, 3> Q = Eigen::Matrix<AD, 3, 3>::Constant(AD(0.0));
+      Eigen::Matrix<AD, 3, 3> R = Eigen::Matrix<AD, 3, 3>::Constant(AD(0.0));
+      Eigen::Matrix<AD, 3, 1> S = Eigen::Matrix<AD, 3, 1>::Constant(AD(0.0));
+      const AD half = (hi - lo) * 0.5, mid = (hi + lo) * 0.5;
+      double guess = 0.0;
+      bool ok = true;
+      for (int q = 0; q < rule.n_points() && ok; ++q) {
+        const AD eta = mid + half * rule.points[q];
+        V3<AD> p, t, tt;
+        segment_point(n_e, xs_ad, eta, p, t, tt);
+        using std::sqrt;
+        const AD w = half * rule.weights[q] * sqrt(t.dot(t));
+        AD theta;
+        if (!edge_closest(n_m, xm_ad, p, guess, theta)) {
+          ok = false;
+          break;
+        }
+        guess = theta.value();
+        AD Nm[3], dNm[3], N[3], dN[3];
+        line_shape(n_m, theta, Nm, dNm);
+        line_shape(n_e, eta, N, dN);
+        V3<AD> x_m = xm_ad[0] * Nm[0], nsum = nm_ad[0] * Nm[0];
+        for (int l = 1; l < n_m; ++l) {
+          x_m += xm_ad[l] * Nm[l];
+          nsum += nm_ad[l] * Nm[l];
+        }
+        const V3<AD> n = nsum / sqrt(nsum.dot(nsum));
+        const AD gap = n.dot(p - x_m);
+        for (int j = 0; j < n_e; ++j) {
+          for (int k = 0; k < n_e; ++k) Q(j, k) += w * N[j] * N[k];
+          for (int l = 0; l < n_m; ++l) R(j, l) += w * N[j] * Nm[l];
+          S(j) += w * N[j] * gap;
+        }
+      }
+      if (!ok) continue;
+      for (int j = 0; j < n_e; ++j) {
+        const Index jl = seg.nodes[j];
+        if (surfaces.node_class[jl] == 3) continue;
+        AD gap(0.0);
+        for (int i = 0; i < n_e; ++i) gap += A(j, i) * S(i);
+        g.gap[jl] += gap.value();
+        if (linearize[jl]) vars.add(gap, 1.0, g.dgap[jl]);
+        for (int k = 0; k < n_e; ++k) {
+          AD d(0.0);
+          for (int i = 0; i < n_e; ++i) d += A(j, i) * Q(i, k);
+          if (d.value() != 0.0) td.emplace_back(jl, seg.nodes[k], d.value());
+          if (z[jl].squaredNorm() == 0.0) continue;
+          SparseRow dD;
+          vars.add(d, 1.0, dD);
+          for (std::size_t q = 0; q < dD.dof.size(); ++q)
+            for (int a = 0; a < 3; ++a)
+              if (z[jl][a] != 0.0)
+                g.K_c.emplace_back(3 * vars.nodes[k] + a, dD.dof[q], z[jl][a] * dD.value[q]);
+        }
+        for (int l = 0; l < n_m; ++l) {
+          AD mv(0.0);
+          for (int i = 0; i < n_e; ++i) mv += A(j, i) * R(i, l);
+          if (mv.value() != 0.0)
+            tm.emplace_back(jl, surfaces.master_local(me.nodes[l]), mv.value());
+          if (z[jl].squaredNorm() == 0.0) continue;
+          SparseRow dM;
+          vars.add(mv, 1.0, dM);
+          for (std::size_t q = 0; q < dM.dof.size(); ++q)
+            for (int a = 0; a < 3; ++a)
+              if (z[jl][a] != 0.0)
+                g.K_c.emplace_back(3 * me.nodes[l] + a, dM.dof[q], -z[jl][a] * dM.value[q]);
+        }
+      }
+      // Nodal normals of the segment's line nodes: the master field at their edge projection.
+      for (int k = 0; k < n_e; ++k) {
+        const Index jl = seg.nodes[k];
+        if (surfaces.node_class[jl] != 2) continue;
+        AD theta;
+        if (!edge_closest(n_m, xm_ad, xs_ad[k], 0.0, theta)) continue;
+        if (std::abs(theta.value()) > 1.0 + 1e-8) continue;
+        AD Nm[3], dNm[3];
+        line_shape(n_m, theta, Nm, dNm);
+        V3<AD> nsum = nm_ad[0] * Nm[0];
+        for (int l = 1; l < n_m; ++l) nsum += nm_ad[l] * Nm[l];
+        using std::sqrt;
+        const V3<AD> n = -nsum / sqrt(nsum.dot(nsum));
+        g.normal[jl] = mortar::vec_values(n);
+        g.frame[jl] = tangent_frame(g.normal[jl], reference_axes[jl]);
+        frame_derivatives(n, vars, g.frame[jl], g.dframe[jl]);
+      }
+    }
+  }
+  // Crossings. The common normal uses smoothed edge tangents (linear segments): at a node
+  // inside a feature line the tangent is the chord of its two neighbours, interpolated along the
+  // segment, so that the normal does not jump when the crossing moves across a node (it sat
+  // exactly on one in the crossed-cubes example and the Newton iteration alternated between the
+  // two segments' normals).
+  std::unordered_map<Index, std::vector<Index>> slave_ends, master_ends;  // node -> other ends
+  for (const LineSegment& seg : surfaces.segments)
+    if (seg.n_nodes == 2) {
+      const Index a = surfaces.slave_nodes[seg.nodes[0]], b = surfaces.slave_nodes[seg.nodes[1]];
+      slave_ends[a].push_back(b);
+      slave_ends[b].push_back(a);
+    }
+  for (const LineSegment& seg : surfaces.master_segments)
+    if (seg.n_nodes == 2) {
+      master_ends[seg.nodes[0]].push_back(seg.nodes[1]);
+      master_ends[seg.nodes[1]].push_back(seg.nodes[0]);
+    }
+  // The neighbour beyond `node` on the line through (other, node), or `node` itself.
+  const auto beyond = [](const std::unordered_map<Index, std::vector<Index>>& ends, Index node,
+                         Index other) {
+    const auto it = ends.find(node);
+    if (it == ends.end() || it->second.size() != 2) return node;
+    return it->second[0] == other ? it->second[1] : it->second[0];
+  };
+  for (Index j = 0; j < ns; ++j) {
+    if (crossing[j].segment < 0) continue;
+    const LineSegment& seg = surfaces.segments[crossing[j].segment];
+    const LineSegment& me = surfaces.master_segments[crossing[j].edge];
+    const int n_e = seg.n_nodes, n_m = me.n_nodes;
+    const bool smooth = n_e == 2 && n_m == 2;
+    Variables vars;
+    vars.normals = &master_normals;
+    for (int k = 0; k < n_e; ++k) vars.nodes[k] = surfaces.slave_nodes[seg.nodes[k]];
+    for (int l = 0; l < n_m; ++l) vars.nodes[n_e + l] = me.nodes[l];
+    vars.n_nodes = n_e + n_m;
+    if (smooth) {  // [a b | c d | before a, beyond b | before c, beyond d]
+      vars.nodes[4] = beyond(slave_ends, vars.nodes[0], vars.nodes[1]);
+      vars.nodes[5] = beyond(slave_ends, vars.nodes[1], vars.nodes[0]);
+      vars.nodes[6] = beyond(master_ends, vars.nodes[2], vars.nodes[3]);
+      vars.nodes[7] = beyond(master_ends, vars.nodes[3], vars.nodes[2]);
+      vars.n_nodes = 8;
+    }
+    const int n_d = vars.n_variables();
+    std::array<V3<AD>, 3> xs_ad, xm_ad;
+    for (int k = 0; k < n_e; ++k)
+      xs_ad[k] = seeded_point<AD>(at(surfaces.slave_nodes[seg.nodes[k]]), 3 * k, n_d);
+    for (int l = 0; l < n_m; ++l) xm_ad[l] = seeded_point<AD>(at(me.nodes[l]), 3 * (n_e + l), n_d);
+    AD eta, theta;
+    if (!crossing_points(n_e, xs_ad, n_m, xm_ad, eta, theta)) continue;
+    V3<AD> ps, ts, tts, pm, tmv, ttm;
+    segment_point(n_e, xs_ad, eta, ps, ts, tts);
+    segment_point(n_m, xm_ad, theta, pm, tmv, ttm);
+    using std::sqrt;
+    if (smooth) {
+      std::array<V3<AD>, 4> xo;
+      for (int k = 0; k < 4; ++k) xo[k] = seeded_point<AD>(at(vars.nodes[4 + k]), 3 * (4 + k), n_d);
+      const auto unit = [](const V3<AD>& v) { return V3<AD>(v / sqrt(v.dot(v))); };
+      // Tangent at a: chord (before a -> b) if a is inside its line, else the segment itself.
+      const V3<AD> ta = unit(vars.nodes[4] == vars.nodes[0] ? V3<AD>(xs_ad[1] - xs_ad[0])
+                                                            : V3<AD>(xs_ad[1] - xo[0]));
+      const V3<AD> tb = unit(vars.nodes[5] == vars.nodes[1] ? V3<AD>(xs_ad[1] - xs_ad[0])
+                                                            : V3<AD>(xo[1] - xs_ad[0]));
+      const V3<AD> tc = unit(vars.nodes[6] == vars.nodes[2] ? V3<AD>(xm_ad[1] - xm_ad[0])
+                                                            : V3<AD>(xm_ad[1] - xo[2]));
+      const V3<AD> tdm = unit(vars.nodes[7] == vars.nodes[3] ? V3<AD>(xm_ad[1] - xm_ad[0])
+                                                             : V3<AD>(xo[3] - xm_ad[0]));
+      ts = ta * ((1.0 - eta) * 0.5) + tb * ((1.0 + eta) * 0.5);
+      tmv = tc * ((1.0 - theta) * 0.5) + tdm * ((1.0 + theta) * 0.5);
+    }
+    V3<AD> nc = ts.cross(tmv);
+    nc = nc / sqrt(nc.dot(nc));
+    // Orientation: out of the master (its averaged normal field on the edge).
+    double Nm_d[3], dNm_d[3];
+    line_shape(n_m, theta.value(), Nm_d, dNm_d);
+    Vec3 navg = Vec3::Zero();
+    for (int l = 0; l < n_m; ++l)
+      navg += Nm_d[l] * master_normals.normals[master_normals.find(me.nodes[l])];
+    if (mortar::vec_values(nc).dot(navg) < 0.0) nc = -nc;
+    const AD gap = nc.dot(ps - pm);
+    AD N[3], dN[3], Nm[3], dNm[3];
+    line_shape(n_e, eta, N, dN);
+    line_shape(n_m, theta, Nm, dNm);
+    g.gap[j] += gap.value();
+    if (linearize[j]) vars.add(gap, 1.0, g.dgap[j]);
+    const V3<AD> n = -nc;
+    g.normal[j] = mortar::vec_values(n);
+    g.frame[j] = tangent_frame(g.normal[j], reference_axes[j]);
+    frame_derivatives(n, vars, g.frame[j], g.dframe[j]);
+    for (int k = 0; k < n_e; ++k) {
+      td.emplace_back(j, seg.nodes[k], N[k].value());
+      if (z[j].squaredNorm() == 0.0) continue;
+      SparseRow dD;
+      vars.add(N[k], 1.0, dD);
+      for (std::size_t q = 0; q < dD.dof.size(); ++q)
+        for (int a = 0; a < 3; ++a)
+          if (z[j][a] != 0.0)
+            g.K_c.emplace_back(3 * vars.nodes[k] + a, dD.dof[q], z[j][a] * dD.value[q]);
+    }
+    for (int l = 0; l < n_m; ++l) {
+      tm.emplace_back(j, surfaces.master_local(me.nodes[l]), Nm[l].value());
+      if (z[j].squaredNorm() == 0.0) continue;
+      SparseRow dM;
+      vars.add(Nm[l], 1.0, dM);
+      for (std::size_t q = 0; q < dM.dof.size(); ++q)
+        for (int a = 0; a < 3; ++a)
+          if (z[j][a] != 0.0)
+            g.K_c.emplace_back(3 * me.nodes[l] + a, dM.dof[q], -z[j][a] * dM.value[q]);
+    }
+  }
+}
+
 void add_feature_couplings(const ContactSurfaces& surfaces, std::span<const double> coordinates,
                            std::span<const Vec3> z, std::span<const char> linearize,
                            std::span<const Vec3> reference_axes,
@@ -514,6 +1018,22 @@ void add_feature_couplings(const ContactSurfaces& surfaces, std::span<const doub
 
   // Line-to-segment.
   if (surfaces.segments.empty()) return;
+  // Crossing edges first: a slave node at a crossing takes the crossing's constraint instead
+  // of its line-to-segment rows (which measure the distance to the faces beside the ridge).
+  std::vector<char> has_row(ns, 0);
+  for (const Triplet& t : td) has_row[t.row()] = 1;
+  const Candidates edge_pairs =
+      surfaces.master_segments.empty()
+          ? Candidates{std::vector<Index>(surfaces.segments.size() + 1, 0), {}}
+          : edge_candidates(surfaces, coordinates, options.search_radius);
+  const std::vector<Crossing> crossing =
+      surfaces.master_segments.empty()
+          ? std::vector<Crossing>(ns)
+          : find_crossings(surfaces, coordinates, edge_pairs, has_row, options.search_radius);
+  const std::vector<char> parallel =
+      surfaces.master_segments.empty()
+          ? std::vector<char>(surfaces.segments.size(), 0)
+          : find_parallel(surfaces, coordinates, edge_pairs, options.search_radius);
   std::vector<mortar::FaceNodes> segment_queries;
   segment_queries.reserve(surfaces.segments.size());
   for (const LineSegment& s : surfaces.segments) {
@@ -526,23 +1046,11 @@ void add_feature_couplings(const ContactSurfaces& surfaces, std::span<const doub
   LinePair<double> pair_d;
   LinePair<AD> pair_ad;
   for (std::size_t s = 0; s < surfaces.segments.size(); ++s) {
+    if (parallel[s]) continue;  // integrated along the master edge (add_edge_couplings)
     const LineSegment& seg = surfaces.segments[s];
     const int n_e = seg.n_nodes;
-    // Multiplier coefficients with the vertex nodes removed.
-    LineMatrix A =
-        surfaces.kind == mortar::MultiplierKind::dual ? line_dual(n_e) : LineMatrix::Identity();
-    int n_removed = 0;
-    for (int k = 0; k < n_e; ++k) n_removed += surfaces.node_class[seg.nodes[k]] == 3;
-    if (n_removed == n_e) continue;
-    if (n_removed > 0) {
-      Eigen::RowVector3d removed = Eigen::RowVector3d::Zero();
-      for (int k = 0; k < n_e; ++k)
-        if (surfaces.node_class[seg.nodes[k]] == 3) removed += A.row(k);
-      for (int k = 0; k < n_e; ++k)
-        A.row(k) = surfaces.node_class[seg.nodes[k]] == 3
-                       ? Eigen::RowVector3d::Zero()
-                       : Eigen::RowVector3d(A.row(k) + removed / double(n_e - n_removed));
-    }
+    LineMatrix A;
+    if (!segment_coefficients(surfaces, seg, A)) continue;
     bool lin = false;
     Vec3 bisector = Vec3::Zero();
     std::array<Vec3, 3> xd;
@@ -559,7 +1067,7 @@ void add_feature_couplings(const ContactSurfaces& surfaces, std::span<const doub
       double c0[2];
       centroid(mf.type, c0);
       const Vec3 nm0 = mortar::face_unit_normal(face_d, c0);
-      if (!(nm0.dot(bisector) < 0.0)) continue;
+      if (!(nm0.dot(bisector.normalized()) < -0.1)) continue;
       const Vec3 centre = mortar::face_point(face_d, c0);
       double ahead = -INFINITY;
       for (int k = 0; k < n_e; ++k) ahead = std::max(ahead, nm0.dot(xd[k] - centre));
@@ -574,7 +1082,7 @@ void add_feature_couplings(const ContactSurfaces& surfaces, std::span<const doub
       const auto accumulate_values = [&](const auto& Q, const auto& R, const auto& S) {
         for (int j = 0; j < n_e; ++j) {
           const Index jl = seg.nodes[j];
-          if (surfaces.node_class[jl] == 3) continue;
+          if (surfaces.node_class[jl] == 3 || crossing[jl].segment >= 0) continue;
           double gap = 0.0;
           for (int i = 0; i < n_e; ++i) gap += A(j, i) * value_of(S(i));
           g.gap[jl] += gap;
@@ -614,7 +1122,7 @@ void add_feature_couplings(const ContactSurfaces& surfaces, std::span<const doub
       accumulate_values(pair_ad.Q, pair_ad.R, pair_ad.S);
       for (int j = 0; j < n_e; ++j) {
         const Index jl = seg.nodes[j];
-        if (surfaces.node_class[jl] == 3) continue;
+        if (surfaces.node_class[jl] == 3 || crossing[jl].segment >= 0) continue;
         // Gap row.
         if (linearize[jl]) {
           AD gap(0.0);
@@ -646,6 +1154,9 @@ void add_feature_couplings(const ContactSurfaces& surfaces, std::span<const doub
       }
     }
   }
+  if (!surfaces.master_segments.empty())
+    add_edge_couplings(surfaces, coordinates, z, linearize, reference_axes, options, master_normals,
+                       parallel, edge_pairs, crossing, g, td, tm);
 }
 
 }  // namespace mortise::contact

@@ -8,6 +8,8 @@
 // Derivative index convention of a seeded pair: slave node i, component c -> 3 i + c; master
 // node i, component c -> 3 n_slave_nodes + 3 i + c; slave nodal normal i, component c (when
 // seeded, pair_integrals.h) -> 3 (n_slave_nodes + n_master_nodes) + 3 i + c.
+#include <algorithm>
+
 #include <Eigen/Core>
 #include <unsupported/Eigen/AutoDiff>
 
@@ -31,6 +33,17 @@ inline double value_of(const AD& x) {
 /// A variable: value x, derivative = unit vector `index` of length `n_derivatives`.
 inline AD ad_variable(double x, int n_derivatives, int index) {
   return AD(x, n_derivatives, index);
+}
+
+/// A constant with as many (zero) derivatives as the longer of `a` and `b`. Eigen's
+/// AutoDiffScalar resizes an empty derivative vector only when it is a stored value, not inside
+/// an expression: a constant that enters products (T(s) * T(t) * x) must carry the full size.
+inline double constant_like(double v, double, double = 0.0) {
+  return v;
+}
+inline AD constant_like(double v, const AD& a, const AD& b = AD(0.0)) {
+  const auto n = std::max(a.derivatives().size(), b.derivatives().size());
+  return AD(v, ADVector::Zero(n));
 }
 
 /// d(x)/d(variable k), 0 if x carries no derivatives (a constant).

@@ -67,7 +67,9 @@ InterfacePoints integrate_interface(std::span<const FaceNodes> slave_faces,
       current_slave = c.slave;
     }
     const Face<double> m = gather_face(master_faces[c.master], coordinates);
-    if (options.opposing_only && !(slave_normal.dot(face_centre_normal(m)) < 0.0)) continue;
+    if (options.opposing_only &&
+        !(slave_normal.dot(face_centre_normal(m)) < -options.opposing_limit))
+      continue;
     SegmentStatus status = SegmentStatus::ok;
     const int n = integrate_pair(s, m, options.segment, std::span(buffer), &status);
     MORTISE_CHECK(status != SegmentStatus::buffer_too_small,

@@ -25,6 +25,10 @@ struct InterfacePointsOptions {
   /// Skip pairs whose faces do not face each other (slave normal . master normal >= 0 at the
   /// face centres): the back side of a master body is never a partner (contact).
   bool opposing_only = false;
+  /// With opposing_only: pairs are kept when n_s . n_m < -opposing_limit (face-centre normals);
+  /// contact uses 0.1 (faces more than about 96 degrees apart), so that faces meeting at a
+  /// right angle (the sides of two touching edges) are not paired.
+  double opposing_limit = 0.0;
 };
 
 struct InterfaceStatistics {

@@ -167,7 +167,8 @@ ProjectionStatus closest_point(const Face<T>& face, const Vec3T<T>& point, T* xi
     J(1, 0) = J(0, 1);
     J(1, 1) = a2.dot(a2) + r.dot(a22);
     const Mat2 Jinv = J.inverse();
-    const T st[2] = {T(s[0]), T(s[1])};
+    const T st[2] = {constant_like(s[0], point[0], face.x[0][0]),
+                     constant_like(s[1], point[0], face.x[0][0])};
     Vec3T<T> xt, a1t, a2t;
     face_point_tangents(face, st, xt, a1t, a2t);
     const Vec3T<T> rt = xt - point;
