@@ -4,6 +4,10 @@
 //    master surface (1.1 n x 1.1 n), touching, every slave node active with z = 1 along the
 //    normal: nodal normals, search, segment-based integration, D, M, weighted gaps and their
 //    complete linearisation (gap rows, contact stiffness). Counter: slave faces per second.
+//    Second argument: the formulation (0 mortar, 1 point_line_surface: the slave face's rim
+//    carries line multipliers, its corners point multipliers, the surface multipliers are
+//    modified next to them). The ratio of the two is the cost of the line and point couplings
+//    on the same surface (issue 10's goal: below 1.2).
 //  * newton_iteration: the contact patch test (examples/contact_patch) refined to about 100k
 //    equations: one InterfaceSystem::assemble (solid + contact, condensed dual multipliers) and
 //    one factorisation + solve of the resulting system, against the factorisation + solve alone.
@@ -15,6 +19,7 @@
 
 #include "mortise/base/timer.h"
 #include "mortise/contact/contact_geometry.h"
+#include "mortise/contact/formulation.h"
 #include "mortise/input/input_reader.h"
 #include "mortise/mesh/box_generator.h"
 #include "mortise/mesh/merge.h"
@@ -43,9 +48,12 @@ void evaluate(benchmark::State& state) {
   mesh::append_mesh(mesh, mesh::generate_box(upper), "upper.");
   const mesh::SideSet* slave = mesh.find_side_set("upper.zmin");
   const mesh::SideSet* master = mesh.find_side_set("lower.zmax");
-  const contact::ContactSurfaces surfaces = contact::make_contact_surfaces(
+  contact::ContactSurfaces surfaces = contact::make_contact_surfaces(
       mesh::extract_surface(mesh, *slave).faces, mesh::extract_surface(mesh, *master).faces,
       mortar::MultiplierKind::dual, mesh.coordinates);
+  const auto formulation =
+      state.range(1) == 0 ? contact::Formulation::mortar : contact::Formulation::point_line_surface;
+  contact::configure_formulation(surfaces, mesh, formulation, {});
   const Index ns = surfaces.n_slave();
   const std::vector<Vec3> z(ns, Vec3(0, 0, -1));
   const std::vector<char> all(ns, 1);
@@ -67,7 +75,10 @@ void evaluate(benchmark::State& state) {
   state.counters["faces_per_s"] =
       benchmark::Counter(faces, benchmark::Counter::kIsIterationInvariantRate);
 }
-BENCHMARK(evaluate)->Arg(32)->Arg(64)->Arg(128)->Unit(benchmark::kMillisecond);
+BENCHMARK(evaluate)
+    ->ArgsProduct({{32, 64, 128}, {0, 1}})
+    ->ArgNames({"n", "point_line_surface"})
+    ->Unit(benchmark::kMillisecond);
 
 void newton_iteration(benchmark::State& state) {
   const std::string yaml = R"(
