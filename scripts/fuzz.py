@@ -129,7 +129,10 @@ def mutate_bytes(data, rng):
 
 
 def limit_resources():
-    resource.setrlimit(resource.RLIMIT_AS, (MEMORY_LIMIT, MEMORY_LIMIT))
+    # No address-space limit for sanitizer builds (--no-memory-limit): AddressSanitizer reserves
+    # terabytes of virtual memory for its shadow and aborts under any RLIMIT_AS.
+    if MEMORY_LIMIT > 0:
+        resource.setrlimit(resource.RLIMIT_AS, (MEMORY_LIMIT, MEMORY_LIMIT))
     resource.setrlimit(resource.RLIMIT_CORE, (0, 0))
 
 
@@ -320,6 +323,8 @@ def main():
     parser.add_argument("--time-limit", type=float, default=60, help="seconds for everything")
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--save", type=Path, help="folder for failing inputs")
+    parser.add_argument("--no-memory-limit", action="store_true",
+                        help="no address-space limit per call (sanitizer builds)")
     try:
         args = parser.parse_args()
     except SystemExit as e:
@@ -327,6 +332,9 @@ def main():
     if not os.access(args.mortise, os.X_OK):
         print(f"fuzz: {args.mortise} is not an executable", file=sys.stderr)
         sys.exit(64)
+    if args.no_memory_limit:
+        global MEMORY_LIMIT
+        MEMORY_LIMIT = 0
 
     args.mortise = args.mortise.resolve()
     start = time.monotonic()

@@ -67,9 +67,14 @@ if(Python3_Interpreter_FOUND)
   # a fixed seed, about 300 mutated YAML, Gmsh 4.1/2.2 and Exodus inputs and the regression
   # corpus tests/data/fuzz_regressions; fails on a crash, a hang or an undocumented exit code.
   # Bounded to 60 s (inputs not reached in time are skipped, not failed).
+  # Sanitizer builds: no address-space limit per call (AddressSanitizer aborts under one).
+  set(fuzz_options)
+  if(MORTISE_SANITIZE)
+    set(fuzz_options --no-memory-limit)
+  endif()
   add_test(NAME Fuzz.ReadersNeverCrash
     COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/fuzz.py
       --mortise ${PROJECT_BINARY_DIR}/bin/mortise --seed 13 --count 300 --time-limit 60
-      --save ${PROJECT_BINARY_DIR}/fuzz_failures)
+      --save ${PROJECT_BINARY_DIR}/fuzz_failures ${fuzz_options})
   set_tests_properties(Fuzz.ReadersNeverCrash PROPERTIES TIMEOUT 150 LABELS fuzz)
 endif()

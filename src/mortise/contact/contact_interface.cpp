@@ -1,6 +1,7 @@
 #include "mortise/contact/contact_interface.h"
 
 #include "mortise/contact/feature_coupling.h"
+#include "mortise/contact/formulation.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,7 +9,6 @@
 #include "mortise/base/error.h"
 #include "mortise/base/log.h"
 #include "mortise/fem/reference_cell.h"
-#include "mortise/mesh/surface_features.h"
 #include "mortise/mesh/topology.h"
 #include "mortise/mortar/nodal_normals.h"
 
@@ -165,50 +165,13 @@ ContactInterface::ContactInterface(const mesh::Mesh& mesh, const ContactSpec& sp
 }
 
 void ContactInterface::setup_formulation(const mesh::Mesh& mesh, const ContactSpec& spec) {
-  const Index ns = surfaces_.n_slave();
-  surfaces_.formulation = spec.settings.formulation;
-  if (surfaces_.formulation == Formulation::node_to_segment) {
-    surfaces_.node_class.assign(ns, static_cast<unsigned char>(MultiplierClass::point));
-    surfaces_.edges.clear();  // no surface multipliers: no basis transformation
-    return;
-  }
-  if (surfaces_.formulation != Formulation::point_line_surface) return;
   mesh::FeatureOptions fo;
   fo.angle_degrees = spec.settings.feature_angle;
   fo.vertex_nodes = spec.vertex_nodes;
   fo.edge_nodes = spec.edge_nodes;
   fo.surface_nodes = spec.surface_nodes;
-  const mesh::SurfaceFeatures features = mesh::detect_features(mesh, surfaces_.slave_faces, fo);
-  for (Index j = 0; j < ns; ++j) {
-    const mesh::NodeClass c = features.class_of(surfaces_.slave_nodes[j]);
-    surfaces_.node_class[j] =
-        static_cast<unsigned char>(c == mesh::NodeClass::vertex ? MultiplierClass::point
-                                   : c == mesh::NodeClass::edge ? MultiplierClass::line
-                                                                : MultiplierClass::surface);
-  }
-  for (const mesh::FeatureEdge& e : features.edges) {
-    LineSegment seg;
-    seg.n_nodes = e.n_nodes;
-    for (int k = 0; k < e.n_nodes; ++k) seg.nodes[k] = surfaces_.slave_local(e.nodes[k]);
-    surfaces_.segments.push_back(seg);
-  }
-  // The master's feature edges (ridges), for edge-to-edge contact.
-  mesh::FeatureOptions master_options;
-  master_options.angle_degrees = spec.settings.feature_angle;
-  for (const mesh::FeatureEdge& e :
-       mesh::detect_features(mesh, surfaces_.master_faces, master_options).edges) {
-    LineSegment seg;
-    seg.n_nodes = e.n_nodes;
-    seg.nodes = e.nodes;
-    surfaces_.master_segments.push_back(seg);
-  }
-  surfaces_.face_removed.assign(surfaces_.slave_faces.size(), 0u);
-  for (std::size_t f = 0; f < surfaces_.slave_faces.size(); ++f) {
-    const mortar::FaceNodes& face = surfaces_.slave_faces[f];
-    for (int i = 0; i < face.n_nodes(); ++i)
-      if (surfaces_.node_class[surfaces_.slave_local(face.nodes[i])] >= 2)
-        surfaces_.face_removed[f] |= mortar::NodeMask{1} << i;
-  }
+  configure_formulation(surfaces_, mesh, spec.settings.formulation, fo);
+  if (surfaces_.formulation != Formulation::point_line_surface) return;
   const std::array<Index, 4> n = class_counts();
   log::info(
       "  contact {}: point_line_surface: {} surface, {} line, {} point nodes, {} edge segments, "
