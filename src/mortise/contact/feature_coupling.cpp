@@ -27,6 +27,13 @@ template <typename T>
 using V3 = mortar::Vec3T<T>;
 
 constexpr double inside_tolerance = 1e-8;
+/// Edge pairs whose tangents' sine is below this (about 17.5 degrees) count as parallel
+/// (line integration along the master edge), above it as crossing (a point).
+constexpr double parallel_sine = 0.3;
+
+double sine_between(const Vec3& a, const Vec3& b) {
+  return a.cross(b).norm() / (a.norm() * b.norm());
+}
 
 /// Reference centroid of a face (parameter space).
 void centroid(fem::CellType t, double* xi) {
@@ -198,6 +205,18 @@ struct Variables {
     return {normals->derivatives.data() + normals->offsets[k],
             static_cast<std::size_t>(normals->offsets[k + 1] - normals->offsets[k])};
   }
+  /// K_c entries of a force coefficient c (the force on `node` is sign * c * z): rows
+  /// 3 node + a, columns the dofs of dc/du, values sign * z_a * dc/du.
+  void add_stiffness(const AD& c, Index node, double sign, const Vec3& z,
+                     std::vector<Triplet>& K_c) const {
+    if (z.squaredNorm() == 0.0) return;
+    SparseRow dc;
+    add(c, 1.0, dc);
+    for (std::size_t q = 0; q < dc.dof.size(); ++q)
+      for (int a = 0; a < 3; ++a)
+        if (z[a] != 0.0) K_c.emplace_back(3 * node + a, dc.dof[q], sign * z[a] * dc.value[q]);
+  }
+
   /// d value / d (global dof), added to `row` (times scale).
   void add(const AD& value, double scale, SparseRow& row) const {
     const int n_x = 3 * n_nodes;
@@ -603,7 +622,7 @@ static std::vector<Crossing> find_crossings(const ContactSurfaces& surfaces,
       std::array<Vec3, 3> xm;
       for (int l = 0; l < n_m; ++l) xm[l] = at(me.nodes[l]);
       const Vec3 tmv = xm[1] - xm[0];
-      if (ts.cross(tmv).norm() / (ts.norm() * tmv.norm()) < 0.3) continue;
+      if (sine_between(ts, tmv) < parallel_sine) continue;
       double eta = 0, theta = 0;
       if (!crossing_points(n_e, xs, n_m, xm, eta, theta)) continue;
       if (std::abs(eta) > 1.0 || std::abs(theta) > 1.0) continue;
@@ -642,7 +661,7 @@ static std::vector<char> find_parallel(const ContactSurfaces& surfaces,
       std::array<Vec3, 3> xm;
       for (int l = 0; l < me.n_nodes; ++l) xm[l] = at(me.nodes[l]);
       const Vec3 tmv = xm[1] - xm[0];
-      if (ts.cross(tmv).norm() / (ts.norm() * tmv.norm()) >= 0.3) continue;
+      if (sine_between(ts, tmv) >= parallel_sine) continue;
       double th0 = 0, th1 = 0;
       if (!edge_closest(me.n_nodes, xm, xs[0], 0.0, th0) ||
           !edge_closest(me.n_nodes, xm, xs[1], 0.0, th1))
@@ -689,8 +708,7 @@ static void add_edge_couplings(const ContactSurfaces& surfaces, std::span<const 
       std::array<Vec3, 3> xm;
       for (int l = 0; l < n_m; ++l) xm[l] = at(me.nodes[l]);
       const Vec3 tmv = xm[1] - xm[0];
-      const double sine = ts.cross(tmv).norm() / (ts.norm() * tmv.norm());
-      if (sine >= 0.3) continue;  // crossing: below
+      if (sine_between(ts, tmv) >= parallel_sine) continue;  // crossing: below
       // Nearly parallel: line integration along the master edge.
       if (!segment_coefficients(surfaces, seg, A)) continue;
       Variables vars;
@@ -768,26 +786,14 @@ static void add_edge_couplings(const ContactSurfaces& surfaces, std::span<const 
           AD d(0.0);
           for (int i = 0; i < n_e; ++i) d += A(j, i) * Q(i, k);
           if (d.value() != 0.0) td.emplace_back(jl, seg.nodes[k], d.value());
-          if (z[jl].squaredNorm() == 0.0) continue;
-          SparseRow dD;
-          vars.add(d, 1.0, dD);
-          for (std::size_t q = 0; q < dD.dof.size(); ++q)
-            for (int a = 0; a < 3; ++a)
-              if (z[jl][a] != 0.0)
-                g.K_c.emplace_back(3 * vars.nodes[k] + a, dD.dof[q], z[jl][a] * dD.value[q]);
+          vars.add_stiffness(d, vars.nodes[k], 1.0, z[jl], g.K_c);
         }
         for (int l = 0; l < n_m; ++l) {
           AD mv(0.0);
           for (int i = 0; i < n_e; ++i) mv += A(j, i) * R(i, l);
           if (mv.value() != 0.0)
             tm.emplace_back(jl, surfaces.master_local(me.nodes[l]), mv.value());
-          if (z[jl].squaredNorm() == 0.0) continue;
-          SparseRow dM;
-          vars.add(mv, 1.0, dM);
-          for (std::size_t q = 0; q < dM.dof.size(); ++q)
-            for (int a = 0; a < 3; ++a)
-              if (z[jl][a] != 0.0)
-                g.K_c.emplace_back(3 * me.nodes[l] + a, dM.dof[q], -z[jl][a] * dM.value[q]);
+          vars.add_stiffness(mv, me.nodes[l], -1.0, z[jl], g.K_c);
         }
       }
       // Nodal normals of the segment's line nodes: the master field at their edge projection.
@@ -899,23 +905,11 @@ static void add_edge_couplings(const ContactSurfaces& surfaces, std::span<const 
     frame_derivatives(n, vars, g.frame[j], g.dframe[j]);
     for (int k = 0; k < n_e; ++k) {
       td.emplace_back(j, seg.nodes[k], N[k].value());
-      if (z[j].squaredNorm() == 0.0) continue;
-      SparseRow dD;
-      vars.add(N[k], 1.0, dD);
-      for (std::size_t q = 0; q < dD.dof.size(); ++q)
-        for (int a = 0; a < 3; ++a)
-          if (z[j][a] != 0.0)
-            g.K_c.emplace_back(3 * vars.nodes[k] + a, dD.dof[q], z[j][a] * dD.value[q]);
+      vars.add_stiffness(N[k], vars.nodes[k], 1.0, z[j], g.K_c);
     }
     for (int l = 0; l < n_m; ++l) {
       tm.emplace_back(j, surfaces.master_local(me.nodes[l]), Nm[l].value());
-      if (z[j].squaredNorm() == 0.0) continue;
-      SparseRow dM;
-      vars.add(Nm[l], 1.0, dM);
-      for (std::size_t q = 0; q < dM.dof.size(); ++q)
-        for (int a = 0; a < 3; ++a)
-          if (z[j][a] != 0.0)
-            g.K_c.emplace_back(3 * me.nodes[l] + a, dM.dof[q], -z[j][a] * dM.value[q]);
+      vars.add_stiffness(Nm[l], me.nodes[l], -1.0, z[j], g.K_c);
     }
   }
 }
@@ -1007,12 +1001,7 @@ void add_feature_couplings(const ContactSurfaces& surfaces, std::span<const doub
       if (Nm[l].value() != 0.0)
         tm.emplace_back(j, surfaces.master_local(mf.nodes[l]), Nm[l].value());
       // Master force -N_l z_j: its derivative at fixed z.
-      SparseRow dN;
-      vars.add(Nm[l], 1.0, dN);
-      for (std::size_t k = 0; k < dN.dof.size(); ++k)
-        for (int a = 0; a < 3; ++a)
-          if (z[j][a] != 0.0)
-            g.K_c.emplace_back(3 * mf.nodes[l] + a, dN.dof[k], -z[j][a] * dN.value[k]);
+      vars.add_stiffness(Nm[l], mf.nodes[l], -1.0, z[j], g.K_c);
     }
   }
 
@@ -1134,22 +1123,12 @@ void add_feature_couplings(const ContactSurfaces& surfaces, std::span<const doub
         for (int k = 0; k < n_e; ++k) {
           AD d(0.0);
           for (int i = 0; i < n_e; ++i) d += A(j, i) * pair_ad.Q(i, k);
-          SparseRow dD;
-          vars.add(d, 1.0, dD);
-          for (std::size_t q = 0; q < dD.dof.size(); ++q)
-            for (int a = 0; a < 3; ++a)
-              if (z[jl][a] != 0.0)
-                g.K_c.emplace_back(3 * vars.nodes[k] + a, dD.dof[q], z[jl][a] * dD.value[q]);
+          vars.add_stiffness(d, vars.nodes[k], 1.0, z[jl], g.K_c);
         }
         for (int l = 0; l < n_m; ++l) {
           AD mv(0.0);
           for (int i = 0; i < n_e; ++i) mv += A(j, i) * pair_ad.R(i, l);
-          SparseRow dM;
-          vars.add(mv, 1.0, dM);
-          for (std::size_t q = 0; q < dM.dof.size(); ++q)
-            for (int a = 0; a < 3; ++a)
-              if (z[jl][a] != 0.0)
-                g.K_c.emplace_back(3 * mf.nodes[l] + a, dM.dof[q], -z[jl][a] * dM.value[q]);
+          vars.add_stiffness(mv, mf.nodes[l], -1.0, z[jl], g.K_c);
         }
       }
     }
