@@ -12,6 +12,7 @@ endif()
 
 option(MORTISE_WERROR "Treat warnings as errors" OFF)
 option(MORTISE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(MORTISE_SANITIZE_THREAD "Build with ThreadSanitizer (clang with libomp and Archer)" OFF)
 option(MORTISE_BUILD_TESTS "Build the test suite" ON)
 option(MORTISE_BUILD_BENCH "Build the benchmarks" ON)
 
@@ -32,6 +33,16 @@ if(MORTISE_SANITIZE)
   target_compile_options(mortise_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
     -fno-sanitize-recover=undefined -Wno-maybe-uninitialized)
   target_link_options(mortise_options INTERFACE -fsanitize=address,undefined)
+endif()
+if(MORTISE_SANITIZE_THREAD)
+  # OpenMP synchronisation is visible to ThreadSanitizer only through LLVM's libomp with the
+  # Archer tool (OMP_TOOL_LIBRARIES=.../libarcher.so, set by the tsan test preset): with GCC's
+  # libgomp every barrier would be reported as a race.
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "MORTISE_SANITIZE_THREAD needs clang (the tsan preset uses clang++-14)")
+  endif()
+  target_compile_options(mortise_options INTERFACE -fsanitize=thread -fno-omit-frame-pointer)
+  target_link_options(mortise_options INTERFACE -fsanitize=thread)
 endif()
 
 add_subdirectory(src)

@@ -11,7 +11,7 @@ DEMO ?= examples/meshtying_patch/meshtying_patch_mixed.yaml
 DEMO_OUT ?= results/demo
 PREFIX ?= /usr/local
 
-.PHONY: all setup configure build test demo install asan bench format clean
+.PHONY: all setup configure build test demo install asan tsan bench format clean
 
 all: build
 
@@ -42,6 +42,14 @@ asan: setup
 	@# memory checks: release only (the contact unit tests and the other examples run here).
 	@ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=$(CURDIR)/.ci/lsan.supp \
 	  UBSAN_OPTIONS=print_stacktrace=1 ctest --preset asan -E "Convergence|HertzStudy|Example.*(contact_patch|hertz|ironing)"
+
+# ThreadSanitizer on the threaded loops (assembly, stress recovery, sparsity, mesh checks), with
+# more threads than cores; clang + libomp + Archer (the tsan presets).
+TSAN_TESTS := tsan_canary problem_solid_model_test problem_stress_strain_test fem_sparsity_test mesh_validate_test
+tsan: setup
+	@cmake --preset tsan >/dev/null
+	@cmake --build --preset tsan -j $(JOBS) --target $(TSAN_TESTS)
+	@ctest --preset tsan -R "ThreadSanitizer|SolidModel|Recovery|Sparsity|Validate"
 
 bench: build
 	@for b in build/release/bench/*_bench; do echo "== $$b"; $$b; done

@@ -11,6 +11,16 @@ target_link_libraries(mortise_test_support PUBLIC mortise_output mortise_meshio 
   mortise_gmsh PRIVATE mortise_options)
 
 file(GLOB_RECURSE MORTISE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+
+# ThreadSanitizer builds: a deliberate race that must be reported (the run fails), so that a
+# clean run of the threaded tests is evidence.
+if(MORTISE_SANITIZE_THREAD)
+  add_executable(tsan_canary ${CMAKE_CURRENT_SOURCE_DIR}/sanitizer/tsan_canary.cpp)
+  target_link_libraries(tsan_canary PRIVATE mortise_options OpenMP::OpenMP_CXX)
+  set_target_properties(tsan_canary PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+  add_test(NAME ThreadSanitizer.ReportsADeliberateRace COMMAND tsan_canary)
+  set_tests_properties(ThreadSanitizer.ReportsADeliberateRace PROPERTIES WILL_FAIL TRUE)
+endif()
 foreach(src ${MORTISE_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   get_filename_component(dir ${src} DIRECTORY)

@@ -22,6 +22,7 @@
 #include "mortise/base/log.h"
 #include "mortise/input/input_reader.h"
 #include "mortise/problem/interface_system.h"
+#include "mortise/problem/output_fields.h"
 #include "mortise/problem/rigid_modes.h"
 #include "mortise/problem/run.h"
 
@@ -127,6 +128,7 @@ int main(int argc, char** argv) {
       problem::SolidModel model(mesh, d);
       const problem::InterfaceSystem system(config, mesh, model);
       problem::require_held_in_place(config, mesh, d);
+      problem::validate_output_fields(config.output);
       fmt::print(
           "{}: ok ({} nodes, {} cells, {} blocks, {} bodies, {} interfaces, {} steps, {} "
           "checks)\n",

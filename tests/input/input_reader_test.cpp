@@ -324,7 +324,23 @@ TEST(InputReaderErrors, UnknownKeysAtSeveralDepthsSuggestTheClosest) {
   EXPECT_THAT(error_of(bc), HasSubstr("did you mean 'components'?"));
   // Nothing close: the valid keys are listed instead.
   const std::string far = with("output: {zzzzzz: 1}\n");
-  EXPECT_THAT(error_of(far), HasSubstr("expected one of: directory, vtu, exodus, every"));
+  EXPECT_THAT(error_of(far),
+              HasSubstr("expected one of: directory, vtu, exodus, every, fields, stress_recovery"));
+}
+
+TEST(InputReaderErrors, OutputFieldsAndRecovery) {
+  EXPECT_THAT(error_of(with("output: {stress_recovery: l2}\n")),
+              HasSubstr("unknown stress recovery 'l2'"));
+  EXPECT_THAT(error_of(with("output: {fields: displacement}\n")),
+              HasSubstr("'fields' must be a list of field names"));
+  EXPECT_THAT(error_of(with("output: {fields: [strain, strain]}\n")),
+              HasSubstr("field 'strain' is listed twice"));
+  const ProblemConfig c = parse_problem(
+      with("output: {fields: [strain], stress_recovery: cell_average}\n"), "case.yaml");
+  ASSERT_EQ(c.output.fields.size(), 1u);
+  EXPECT_EQ(c.output.fields[0].name, "strain");
+  EXPECT_EQ(c.output.fields[0].key_path, "output.fields[0]");
+  EXPECT_EQ(c.output.stress_recovery, fem::NodalRecovery::cell_average);
 }
 
 TEST(InputReaderErrors, WrongTypes) {

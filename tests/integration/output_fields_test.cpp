@@ -14,6 +14,9 @@
 #include <string>
 #include <vector>
 
+#include <yaml-cpp/yaml.h>
+
+#include "mortise/base/error.h"
 #include "mortise/input/input_reader.h"
 #include "mortise/output/pvd_writer.h"
 #include "mortise/problem/run.h"
@@ -127,6 +130,71 @@ TEST(OutputFields, ContactSurfaceSeriesHoldsTheContactFields) {
   EXPECT_NEAR(column("contact_contact_master_force_z"), -25.0, 1e-8);
   EXPECT_NEAR(column("contact_contact_active"), 64.0, 0.0);
   EXPECT_NEAR(column("reaction_lower.zmin_z"), 100.0, 1e-8);
+}
+
+/// The uniaxial bar's input with `output` entries replaced (yaml-cpp edit, mesh paths kept).
+input::ProblemConfig bar_with_output(const std::string& key, const YAML::Node& value) {
+  const auto path = source_dir / "examples/uniaxial_tension_svk/uniaxial_tension_svk.yaml";
+  YAML::Node root = YAML::LoadFile(path.string());
+  root["output"][key] = value;
+  YAML::Emitter emitter;
+  emitter << root;
+  return input::parse_problem(emitter.c_str(), path.string());
+}
+
+// output.fields selects the volume fields; strain is the Green-Lagrange strain of the SVK bar,
+// E_zz = (lambda^2 - 1) / 2 with lambda from the example's closed-form solution, E_xx = 0 (nu = 0).
+TEST(OutputFields, SelectionAndStrain) {
+  YAML::Node fields;
+  fields.push_back("displacement");
+  fields.push_back("strain");
+  fields.push_back("cell_strain");
+  input::ProblemConfig config = bar_with_output("fields", fields);
+  const auto out = std::filesystem::temp_directory_path() /
+                   ("mortise_fields_selection_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(out);
+  problem::RunOptions options;
+  options.output_directory = out;
+  ASSERT_EQ(problem::run(config, options).exit_code, problem::exit_ok);
+  const auto frames = output::read_pvd(out / "results.pvd");
+  const output::VtuFile vtu = output::read_vtu(out / frames.back().file);
+  EXPECT_NE(vtu.find_point_array("displacement"), nullptr);
+  EXPECT_EQ(vtu.find_point_array("cauchy_stress"), nullptr);
+  EXPECT_EQ(vtu.find_point_array("reaction_force"), nullptr);
+  EXPECT_EQ(vtu.find_cell_array("block"), nullptr);
+  const double lambda = 1.0417885347182534, E_zz = 0.5 * (lambda * lambda - 1.0);
+  for (const output::VtuArray* e :
+       {vtu.find_point_array("strain"), vtu.find_cell_array("cell_strain")}) {
+    ASSERT_NE(e, nullptr);
+    for (std::size_t k = 0; 6 * k < e->values.size(); ++k) {
+      EXPECT_NEAR(e->values[6 * k + 2], E_zz, 1e-10);
+      EXPECT_NEAR(e->values[6 * k + 0], 0.0, 1e-10);
+      EXPECT_NEAR(e->values[6 * k + 3], 0.0, 1e-10);
+    }
+  }
+  // The t = 0 frame has the same fields, all zero.
+  const output::VtuFile first = output::read_vtu(out / frames.front().file);
+  const output::VtuArray* e0 = first.find_point_array("strain");
+  ASSERT_NE(e0, nullptr);
+  for (double v : e0->values) EXPECT_EQ(v, 0.0);
+}
+
+TEST(OutputFields, UnknownFieldNamesTheEntry) {
+  YAML::Node fields;
+  fields.push_back("displacement");
+  fields.push_back("von_mises_stres");
+  try {
+    problem::RunOptions options;
+    options.write_files = false;
+    problem::run(bar_with_output("fields", fields), options);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("unknown output field 'von_mises_stres'"),
+              std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("von_mises_stress"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("output.fields[1]"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

@@ -180,17 +180,16 @@ TEST(Validate, ReportsFirstBadCellDeterministically) {
     expect_contains(message_of(mesh), {"cell 123:", "inverted"});
 }
 
-TEST(Validate, IsFast) {
+// A large mesh through the threaded checks (ThreadSanitizer runs this one, make tsan); the time
+// is printed, not asserted (speed goals live in bench/).
+TEST(Validate, AcceptsALargeBox) {
   const Mesh mesh = box(CellType::hex8, {50, 50, 40});
   const auto start = std::chrono::steady_clock::now();
-  validate(mesh, "speed");
+  EXPECT_NO_THROW(validate(mesh, "large"));
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::printf("validate: %d hex8 cells in %.3f s (%.2e cells/s)\n", mesh.n_cells(), seconds,
               mesh.n_cells() / seconds);
-#ifdef NDEBUG  // optimised builds only (debug/sanitizer builds are ~50x slower)
-  EXPECT_LT(seconds, 2.0);
-#endif
 }
 
 TEST(Validate, JacobianSamplerUsesRuleOfDegreeTwiceTheOrder) {

@@ -585,7 +585,8 @@ SolverConfig parse_solver(const YamlNode& node) {
 }
 
 OutputConfig parse_output(const YamlNode& node) {
-  const YamlMap map(node, {"directory", "vtu", "exodus", "every"}, "output settings");
+  const YamlMap map(node, {"directory", "vtu", "exodus", "every", "fields", "stress_recovery"},
+                    "output settings");
   OutputConfig output;
   output.directory = map.get_string("directory", output.directory.string());
   if (output.directory.empty())
@@ -595,6 +596,19 @@ OutputConfig parse_output(const YamlNode& node) {
   output.every = map.get_int("every", output.every);
   if (output.every < 1)
     map.get("every")->error(fmt::format("'every' must be at least 1, got {}", output.every));
+  if (auto fields = map.get("fields")) {
+    if (!fields->is_sequence())
+      fields->error("'fields' must be a list of field names, got " + fields->describe());
+    for (const YamlNode& f : fields->elements()) {
+      if (!f.is_scalar()) f.error("a field name must be a string, got " + f.describe());
+      for (const Reference& earlier : output.fields)
+        if (earlier.name == f.as_string()) f.error("field '" + f.as_string() + "' is listed twice");
+      output.fields.push_back({f.as_string(), f.where(), f.path()});
+    }
+    if (output.fields.empty()) fields->error("'fields' must name at least one field");
+  }
+  if (auto r = map.get("stress_recovery"))
+    output.stress_recovery = r->as_enum(fem::all_nodal_recoveries, "stress recovery");
   return output;
 }
 

@@ -17,6 +17,7 @@
 #include "mortise/base/types.h"
 #include "mortise/contact/contact_settings.h"
 #include "mortise/fem/cell_type.h"
+#include "mortise/fem/nodal_projection.h"
 #include "mortise/mechanics/material.h"
 #include "mortise/meshio/gmsh_reader.h"
 #include "mortise/mortar/multiplier_basis.h"
@@ -195,6 +196,10 @@ struct OutputConfig {
   bool vtu = true;
   bool exodus = false;
   int every = 1;  ///< write every n-th converged step (the last one is always written)
+  /// Fields of the volume output (problem/output_fields.h names them); empty: all of them.
+  std::vector<Reference> fields;
+  /// How nodal stresses and strains are recovered from the quadrature points.
+  fem::NodalRecovery stress_recovery = fem::NodalRecovery::l2_projection;
 };
 
 // ---------------------------------------------------------------------------------------------

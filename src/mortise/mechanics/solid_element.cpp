@@ -142,38 +142,53 @@ ElementStatus solid_element(fem::CellType type, const fem::QuadratureRule& rule,
   fail("solid_element: unsupported cell type {}", fem::name(type));
 }
 
-ElementStatus solid_cauchy_stress(fem::CellType type, const fem::QuadratureRule& rule,
-                                  const Material& material, std::span<const double> X,
-                                  std::span<const double> u, double* sigma, double* points,
-                                  SolidScratch& scratch) {
-  check_inputs(type, rule, X, u, "solid_cauchy_stress");
-  MORTISE_CHECK(sigma != nullptr, "solid_cauchy_stress: the stress output must not be null");
+ElementStatus solid_point_values(fem::CellType type, const fem::QuadratureRule& rule,
+                                 const Material& material, std::span<const double> X,
+                                 std::span<const double> u, const PointOutputs& out,
+                                 SolidScratch& scratch) {
+  check_inputs(type, rule, X, u, "solid_point_values");
   const int n = fem::n_nodes(type);
+  const bool small_strain = !material.law->finite_strain();
   ElementStatus status = ElementStatus::ok;
   for (int q = 0; q < rule.n_points(); ++q) {
-    point_geometry(type, rule, q, n, X.data(), scratch);
+    const double w_det = point_geometry(type, rule, q, n, X.data(), scratch);
     const Mat3 F = deformation_gradient(n, u.data(), scratch.dN_dX);
-    Eigen::Map<Voigt6> sigma_q(sigma + 6 * q);
-    if (material.law->finite_strain() && !(F.determinant() > 0.0)) {
-      status = ElementStatus::inverted;
-      if (material.law->barrier()) {
+    const bool inverted = !small_strain && !(F.determinant() > 0.0);
+    if (inverted) status = ElementStatus::inverted;
+    if (out.sigma) {
+      Eigen::Map<Voigt6> sigma_q(out.sigma + 6 * q);
+      if (inverted && material.law->barrier())
         sigma_q.setConstant(std::numeric_limits<double>::quiet_NaN());
-      } else {
+      else
         sigma_q = cauchy_stress(material, F);
-      }
-    } else {
-      sigma_q = cauchy_stress(material, F);
     }
-    if (points) {
+    if (out.strain) {
+      const Mat3 H = F - Mat3::Identity();
+      const Mat3 E = small_strain ? Mat3(0.5 * (H + H.transpose())) : green_lagrange_strain(F);
+      double* e = out.strain + 6 * q;
+      e[0] = E(0, 0), e[1] = E(1, 1), e[2] = E(2, 2), e[3] = E(0, 1), e[4] = E(1, 2),
+      e[5] = E(0, 2);
+    }
+    if (out.volume) out.volume[q] = w_det;
+    if (out.points) {
       fem::shape_values(type, rule.point(q).data(), scratch.N);
       for (int c = 0; c < 3; ++c) {
         double x = 0.0;
         for (int i = 0; i < n; ++i) x += scratch.N[i] * X[static_cast<std::size_t>(3 * i + c)];
-        points[3 * q + c] = x;
+        out.points[3 * q + c] = x;
       }
     }
   }
   return status;
+}
+
+ElementStatus solid_cauchy_stress(fem::CellType type, const fem::QuadratureRule& rule,
+                                  const Material& material, std::span<const double> X,
+                                  std::span<const double> u, double* sigma, double* points,
+                                  SolidScratch& scratch) {
+  MORTISE_CHECK(sigma != nullptr, "solid_cauchy_stress: the stress output must not be null");
+  return solid_point_values(type, rule, material, X, u, {.sigma = sigma, .points = points},
+                            scratch);
 }
 
 const fem::QuadratureRule& default_rule(fem::CellType type) {

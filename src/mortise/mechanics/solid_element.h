@@ -47,10 +47,25 @@ ElementStatus solid_element(fem::CellType type, const fem::QuadratureRule& rule,
                             const Material& material, std::span<const double> X,
                             std::span<const double> u, double* f, double* K, SolidScratch& scratch);
 
-/// Cauchy stress at every quadrature point, sigma[6 q + k] (Voigt XX YY ZZ XY YZ XZ; for
-/// small-strain laws the small-strain stress), and, if `points` is non-null, the reference position
-/// of each point points[3 q + c]. Returns inverted (sigma of those points NaN for barrier laws) if
-/// det F <= 0 somewhere.
+/// Outputs of solid_point_values, per quadrature point q; a null pointer skips that output.
+struct PointOutputs {
+  double* sigma = nullptr;   ///< Cauchy stress, sigma[6 q + k] (Voigt XX YY ZZ XY YZ XZ)
+  double* strain = nullptr;  ///< strain[6 q + k], tensor (not engineering) shear components: the
+                             ///< small strain for small-strain laws, else Green-Lagrange
+  double* volume = nullptr;  ///< w_q det J0: the point's share of the reference volume
+  double* points = nullptr;  ///< reference position points[3 q + c]
+};
+
+/// Stress, strain, volume weight and position at every quadrature point of one cell. For
+/// small-strain laws sigma is the small-strain stress. Returns inverted (sigma of those points
+/// NaN for barrier laws) if det F <= 0 somewhere; throws on a degenerate reference cell.
+ElementStatus solid_point_values(fem::CellType type, const fem::QuadratureRule& rule,
+                                 const Material& material, std::span<const double> X,
+                                 std::span<const double> u, const PointOutputs& out,
+                                 SolidScratch& scratch);
+
+/// Cauchy stress at every quadrature point and, if `points` is non-null, their reference
+/// positions (solid_point_values with these two outputs).
 ElementStatus solid_cauchy_stress(fem::CellType type, const fem::QuadratureRule& rule,
                                   const Material& material, std::span<const double> X,
                                   std::span<const double> u, double* sigma, double* points,

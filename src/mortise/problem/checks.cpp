@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "mortise/base/error.h"
+#include "mortise/problem/stress_strain.h"
 
 namespace mortise::problem {
 namespace {
@@ -160,10 +161,12 @@ CheckResult evaluate_check(const input::Check& check, const CheckContext& ctx) {
             values.push_back(stress_component(&sigma[6 * q], check.component));
         }
       } else {
-        std::vector<double> cell_stress, nodal_stress;
-        ctx.model.averaged_stresses(ctx.u, cell_stress, nodal_stress);
+        // The nodal stress of the output (output.stress_recovery).
+        StressStrainFields fields;
+        StressStrainRecovery(ctx.model, ctx.config.output.stress_recovery)
+            .compute(ctx.u, fields, false);
         for (Index n : target_nodes(check, ctx))
-          values.push_back(stress_component(&nodal_stress[6 * n], check.component));
+          values.push_back(stress_component(&fields.nodal_stress[6 * n], check.component));
       }
       result.description = fmt::format("Cauchy stress {} at {} of {}", input::name(check.component),
                                        input::name(check.at), target_text(check));

@@ -30,6 +30,7 @@
 #include "mortise/problem/global_values.h"
 #include "mortise/problem/interface_output.h"
 #include "mortise/problem/interface_system.h"
+#include "mortise/problem/output_fields.h"
 #include "mortise/problem/restart.h"
 #include "mortise/problem/rigid_modes.h"
 #include "mortise/solver/blas_info.h"
@@ -86,19 +87,15 @@ const mesh::SideSet& side_set(const mesh::Mesh& mesh, const input::Reference& re
 /// Writes the results of one converged step (VTU series + optional Exodus), and the t = 0 frame.
 class ResultWriter {
  public:
-  ResultWriter(const input::ProblemConfig& config, const mesh::Mesh& mesh,
+  ResultWriter(const input::ProblemConfig& config, const mesh::Mesh& mesh, const SolidModel& model,
                const std::filesystem::path& directory, bool has_multipliers,
                std::optional<double> resume_up_to)
-      : mesh_(mesh), has_multipliers_(has_multipliers) {
+      : mesh_(mesh),
+        fields_(make_field_producers(config, mesh, model, has_multipliers), config.output) {
     // Names for the integer cell fields `block` (the block id) and `body` (1-based body).
     std::vector<std::string> block_names, body_names;
-    std::vector<std::int32_t> body_of_block(mesh.blocks.size(), 0);
-    for (std::size_t k = 0; k < config.bodies.size(); ++k) {
+    for (std::size_t k = 0; k < config.bodies.size(); ++k)
       body_names.push_back(fmt::format("{}: {}", k + 1, config.bodies[k].name));
-      for (const input::Reference& ref : config.bodies[k].blocks)
-        if (const mesh::Block* block = mesh.find_block(ref.name))
-          body_of_block[block - mesh.blocks.data()] = static_cast<std::int32_t>(k + 1);
-    }
     for (const mesh::Block& block : mesh.blocks)
       block_names.push_back(fmt::format("{}: {}", block.id, block.name));
     if (config.output.vtu) {
@@ -111,75 +108,30 @@ class ResultWriter {
         vtu_.emplace(directory, results_base, options);
     }
     if (config.output.exodus) exodus_.emplace(directory / exodus_file_name, mesh);
-    for (std::size_t b = 0; b < mesh.blocks.size(); ++b)
-      for (Index c = 0; c < mesh.blocks[b].n_cells(); ++c) {
-        block_ids_.push_back(mesh.blocks[b].id);
-        body_ids_.push_back(body_of_block[b]);
-      }
   }
 
-  /// The undeformed reference configuration at t = 0 with zero fields, so that every run's
-  /// output has a first frame (even when step 1 fails).
+  /// The undeformed reference configuration at t = 0 (zero displacement, so zero stresses and
+  /// strains), so that every run's output has a first frame (even when step 1 fails).
   void write_initial() {
     if (!vtu_ && !exodus_) return;
-    const std::vector<double> zero3(3 * static_cast<std::size_t>(mesh_.n_nodes()), 0.0);
-    const std::vector<double> zero6(6 * static_cast<std::size_t>(mesh_.n_nodes()), 0.0);
-    const std::vector<double> cell_zero6(6 * static_cast<std::size_t>(mesh_.n_cells()), 0.0);
-    const std::vector<double> cell_zero(mesh_.n_cells(), 0.0);
-    write_fields(0.0, zero3, zero6, zero3, cell_zero6, cell_zero,
-                 has_multipliers_ ? std::span<const double>(zero3) : std::span<const double>());
+    const fem::Vector zero = fem::Vector::Zero(3 * mesh_.n_nodes());
+    write(0.0, zero, zero, {});
   }
 
-  void write(double time, SolidModel& model, const fem::Vector& u, const fem::Vector& reactions,
+  /// `multipliers`: 3 per node, or empty (zero) without tied interfaces.
+  void write(double time, const fem::Vector& u, const fem::Vector& reactions,
              std::span<const double> multipliers) {
     if (!vtu_ && !exodus_) return;
-    std::vector<double> cell_stress, nodal_stress;
-    model.averaged_stresses(u, cell_stress, nodal_stress);
-    std::vector<double> vm(mesh_.n_cells());
-    for (Index c = 0; c < mesh_.n_cells(); ++c)
-      vm[c] = mechanics::von_mises(Eigen::Map<const Voigt6>(&cell_stress[6 * c]));
-    write_fields(time, std::span<const double>(u.data(), u.size()), nodal_stress,
-                 std::span<const double>(reactions.data(), reactions.size()), cell_stress, vm,
-                 multipliers);
-  }
-
- private:
-  void write_fields(double time, std::span<const double> u, std::span<const double> nodal_stress,
-                    std::span<const double> reactions, std::span<const double> cell_stress,
-                    std::span<const double> von_mises, std::span<const double> multipliers) {
-    // Principal Cauchy stresses of the nodal stress, largest first.
-    std::vector<double> principal(nodal_stress.size() / 2);
-    for (std::size_t n = 0; 6 * n < nodal_stress.size(); ++n) {
-      const double* v = &nodal_stress[6 * n];
-      Mat3 sigma;
-      sigma << v[0], v[3], v[5], v[3], v[1], v[4], v[5], v[4], v[2];
-      const Vec3 ev =
-          Eigen::SelfAdjointEigenSolver<Mat3>(sigma, Eigen::EigenvaluesOnly).eigenvalues();
-      for (int k = 0; k < 3; ++k) principal[3 * n + k] = ev[2 - k];
-    }
-    std::vector<output::Field> all = {
-        output::point_field("displacement", 3, u),
-        output::point_field("cauchy_stress", 6, nodal_stress),
-        output::point_field("reaction_force", 3, reactions),
-        // "cell_": Exodus shares one name space between nodal and element variables, and both
-        // formats use the same names.
-        output::cell_field("cell_cauchy_stress", 6, cell_stress),
-        output::cell_field("von_mises", 1, von_mises),
-        output::cell_field("block", 1, std::span<const std::int32_t>(block_ids_)),
-        output::cell_field("body", 1, std::span<const std::int32_t>(body_ids_)),
-        output::point_field("principal_stress", 3, std::span<const double>(principal)),
-    };
-    all.back().components = {"1", "2", "3"};
-    if (has_multipliers_) all.push_back(output::point_field("lagrange_multiplier", 3, multipliers));
+    const std::vector<output::Field>& all = fields_.produce({time, u, reactions, multipliers});
     if (vtu_) vtu_->write_step(time, mesh_, all);
     if (exodus_) exodus_->write_step(time, all);
   }
 
+ private:
   const mesh::Mesh& mesh_;
-  bool has_multipliers_;
+  FieldSet fields_;
   std::optional<output::VtuSeriesWriter> vtu_;
   std::optional<output::ExodusWriter> exodus_;
-  std::vector<std::int32_t> block_ids_, body_ids_;
 };
 
 nlohmann::json step_json(const solver::StepRecord& record) {
@@ -676,7 +628,7 @@ RunResult run_logged(const input::ProblemConfig& config, const RunOptions& optio
   if (options.write_files) {
     Timer output_timer;
     writing([&] {
-      writer.emplace(config, mesh, result.output_directory, !tied.tying_interfaces().empty(),
+      writer.emplace(config, mesh, model, result.output_directory, !tied.tying_interfaces().empty(),
                      resume_up_to);
       if (!restart) writer->write_initial();
       interface_output.emplace(result.output_directory, tied, mesh, resume_up_to);
@@ -779,7 +731,7 @@ RunResult run_logged(const input::ProblemConfig& config, const RunOptions& optio
         if (record.step % every == 0 || last) {
           const std::vector<double> z = tied.multiplier_field(interface_states);
           writer->write(
-              record.time, model, u, reactions,
+              record.time, u, reactions,
               interface_states.empty() ? std::span<const double>() : std::span<const double>(z));
           interface_output->write(record.time, std::span<const double>(u.data(), u.size()),
                                   interface_states, contact_states);
@@ -926,6 +878,7 @@ RunResult run(const input::ProblemConfig& config, const RunOptions& options) {
   std::optional<RestartPoint> restart;
   if (options.restart && !options.write_files)
     fail("internal error: a restart needs the output directory (write_files)");
+  validate_output_fields(config.output);  // an input error (exit 3), before the folder changes
   if (options.write_files) {
     // Before anything is read or solved: a folder that cannot be written is reported now.
     prepare_output_directory(result.output_directory);

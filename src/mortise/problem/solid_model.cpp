@@ -268,16 +268,17 @@ void SolidModel::prescribed(double t, solver::PrescribedDofs& out) const {
     }
 }
 
-void SolidModel::quadrature_stresses(std::size_t b, const fem::Vector& u,
-                                     std::vector<double>& sigma,
-                                     std::vector<double>& points) const {
+void SolidModel::point_values(std::size_t b, const fem::Vector& u, const fem::QuadratureRule& rule,
+                              std::vector<double>* sigma, std::vector<double>* strain,
+                              std::vector<double>* points) const {
   const SolidBlock& sb = description_.blocks[b];
   const mesh::Block& block = mesh_.blocks[sb.block];
   const int n = fem::n_nodes(block.type);
-  const fem::QuadratureRule& rule = *block_rules_[b];
   const int nq = rule.n_points();
-  sigma.assign(static_cast<std::size_t>(block.n_cells()) * nq * 6, 0.0);
-  points.assign(static_cast<std::size_t>(block.n_cells()) * nq * 3, 0.0);
+  const auto n_points = static_cast<std::size_t>(block.n_cells()) * nq;
+  if (sigma) sigma->assign(n_points * 6, 0.0);
+  if (strain) strain->assign(n_points * 6, 0.0);
+  if (points) points->assign(n_points * 3, 0.0);
   FirstError error;
 #pragma omp parallel
   {
@@ -291,11 +292,14 @@ void SolidModel::quadrature_stresses(std::size_t b, const fem::Vector& u,
           X[3 * i + d] = mesh_.coordinates[3 * nodes[i] + d];
           ue[3 * i + d] = u[3 * nodes[i] + d];
         }
+      const auto first = static_cast<std::size_t>(c) * nq;
+      mechanics::PointOutputs out;
+      if (sigma) out.sigma = sigma->data() + first * 6;
+      if (strain) out.strain = strain->data() + first * 6;
+      if (points) out.points = points->data() + first * 3;
       try {
-        mechanics::solid_cauchy_stress(block.type, rule, sb.material, {X, 3u * n}, {ue, 3u * n},
-                                       sigma.data() + static_cast<std::size_t>(c) * nq * 6,
-                                       points.data() + static_cast<std::size_t>(c) * nq * 3,
-                                       scratch);
+        mechanics::solid_point_values(block.type, rule, sb.material, {X, 3u * n}, {ue, 3u * n}, out,
+                                      scratch);
       } catch (const Error& e) {
         error.record(c, e.what());
       }
@@ -304,39 +308,10 @@ void SolidModel::quadrature_stresses(std::size_t b, const fem::Vector& u,
   error.rethrow();
 }
 
-void SolidModel::averaged_stresses(const fem::Vector& u, std::vector<double>& cell_stress,
-                                   std::vector<double>& nodal_stress) const {
-  cell_stress.assign(static_cast<std::size_t>(mesh_.n_cells()) * 6, 0.0);
-  nodal_stress.assign(static_cast<std::size_t>(mesh_.n_nodes()) * 6, 0.0);
-  std::vector<int> count(mesh_.n_nodes(), 0);
-  // First cell index of each mesh block in the global cell numbering.
-  std::vector<Index> first_cell(mesh_.blocks.size() + 1, 0);
-  for (std::size_t b = 0; b < mesh_.blocks.size(); ++b)
-    first_cell[b + 1] = first_cell[b] + mesh_.blocks[b].n_cells();
-  std::vector<double> sigma, points;
-  for (std::size_t b = 0; b < description_.blocks.size(); ++b) {
-    quadrature_stresses(b, u, sigma, points);
-    const mesh::Block& block = mesh_.blocks[description_.blocks[b].block];
-    const fem::QuadratureRule& rule = *block_rules_[b];
-    const int nq = rule.n_points();
-    double weight_sum = 0;
-    for (double w : rule.weights) weight_sum += w;
-    for (Index c = 0; c < block.n_cells(); ++c) {
-      double* out =
-          &cell_stress[6 * static_cast<std::size_t>(first_cell[description_.blocks[b].block] + c)];
-      for (int q = 0; q < nq; ++q)
-        for (int k = 0; k < 6; ++k)
-          out[k] +=
-              rule.weights[q] / weight_sum * sigma[(static_cast<std::size_t>(c) * nq + q) * 6 + k];
-      for (Index node : block.cell(c)) {
-        for (int k = 0; k < 6; ++k) nodal_stress[6 * node + k] += out[k];
-        ++count[node];
-      }
-    }
-  }
-  for (Index node = 0; node < mesh_.n_nodes(); ++node)
-    if (count[node] > 0)
-      for (int k = 0; k < 6; ++k) nodal_stress[6 * node + k] /= count[node];
+void SolidModel::quadrature_stresses(std::size_t b, const fem::Vector& u,
+                                     std::vector<double>& sigma,
+                                     std::vector<double>& points) const {
+  point_values(b, u, *block_rules_[b], &sigma, nullptr, &points);
 }
 
 fem::Vector SolidModel::reactions(double t, const fem::Vector& u) {

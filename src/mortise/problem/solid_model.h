@@ -79,10 +79,11 @@ class SolidModel final : public solver::NonlinearProblem {
   /// reference positions of the points (3 per point).
   void quadrature_stresses(std::size_t b, const fem::Vector& u, std::vector<double>& sigma,
                            std::vector<double>& points) const;
-  /// Cell-average Cauchy stress per cell of every block (in mesh block order, 6 per cell), and
-  /// its average over the cells around each node (6 per node).
-  void averaged_stresses(const fem::Vector& u, std::vector<double>& cell_stress,
-                         std::vector<double>& nodal_stress) const;
+  /// Cauchy stress, strain (mechanics::PointOutputs) and reference positions at the points of
+  /// `rule` in every cell of solid block b, cell-major; null outputs are skipped. Threaded.
+  void point_values(std::size_t b, const fem::Vector& u, const fem::QuadratureRule& rule,
+                    std::vector<double>* sigma, std::vector<double>* strain,
+                    std::vector<double>* points = nullptr) const;
   /// Reaction forces: R = f_int - f_ext at the prescribed dofs, 0 elsewhere.
   fem::Vector reactions(double t, const fem::Vector& u);
   /// The same from an already assembled residual R(u, t).
