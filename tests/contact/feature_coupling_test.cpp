@@ -405,5 +405,47 @@ INSTANTIATE_TEST_SUITE_P(Angles, EdgeToEdge, ::testing::Values(60.0, 5.0),
                            return "deg" + std::to_string(static_cast<int>(param_info.param));
                          });
 
+// Parallel ridges, the slave's pushed 0.01 into the master's (seed 4.9.1.4 after a predictor
+// step). Each slave face beside the ridge then overlaps the master face across the ridge in a
+// strip 0.005 wide. Integrated as a surface row, that strip gave the surface nodes a small D and
+// a negative weighted gap: they became active, with a constraint quadratic in the penetration
+// (a second, degenerate copy of the line rows'), and the saddle-point system was singular.
+// Those face pairs are left out (across_ridge_pairs); the line rows along the master edge stay.
+TEST(ParallelEdges, SurfaceNodesGetNoRowsAcrossTheRidge) {
+  Patch p = make_ridges(0.0, -0.01, 0.0);
+  const ContactSurfaces& s = p.surfaces;
+  const Index ns = s.n_slave();
+  const std::vector<std::pair<Index, Index>> across = across_ridge_pairs(s, p.x, 0.5);
+  // Every slave face is beside the ridge; each is left out against the master faces on the
+  // other side only (three slave faces per side, overlapping one or two master faces there).
+  ASSERT_FALSE(across.empty());
+  for (const auto& [fs, fm] : across) {
+    const auto centre = [&](const mortar::FaceNodes& f) {
+      Vec3 c = Vec3::Zero();
+      for (int i = 0; i < 4; ++i) c += Vec3(&p.x[3 * f.nodes[i]]);
+      return Vec3(c / 4.0);
+    };
+    EXPECT_LT(centre(s.slave_faces[fs]).y() * centre(s.master_faces[fm]).y(), 0.0)
+        << "slave face " << fs << " master face " << fm;
+  }
+  const std::vector<char> none(ns, 0);
+  const std::vector<Vec3> no_z(ns, Vec3::Zero());
+  const std::vector<Vec3> axes(ns, Vec3::UnitX());
+  const ContactGeometry g = evaluate_contact(s, p.x, no_z, none, axes, options_for(s));
+  Index line_rows = 0;
+  for (Index j = 0; j < ns; ++j) {
+    if (s.node_class[j] == 1) {
+      EXPECT_EQ(g.D[j], 0.0) << "surface node " << s.slave_nodes[j];
+      EXPECT_EQ(g.gap[j], 0.0) << "surface node " << s.slave_nodes[j];
+    }
+    if (s.node_class[j] == 2) {
+      ++line_rows;
+      ASSERT_GT(g.D[j], 0.0);
+      EXPECT_NEAR(g.gap[j] / g.D[j], -0.01, 1e-12) << "line node " << s.slave_nodes[j];
+    }
+  }
+  EXPECT_EQ(line_rows, 2);
+}
+
 }  // namespace
 }  // namespace mortise::contact

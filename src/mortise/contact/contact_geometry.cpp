@@ -195,8 +195,25 @@ ContactGeometry evaluate_contact(const ContactSurfaces& surfaces,
   std::array<Vec3, fem::max_face_nodes> face_normals;
   std::array<mortar::Vec3T<mortar::AD>, fem::max_face_nodes> ad_normals;
   const bool surface_part = surfaces.formulation != Formulation::node_to_segment;
+  // Edge-to-edge contact over a ridge: the slave faces beside the edge are not integrated against
+  // the master faces across the ridge (feature_coupling.h, across_ridge_pairs).
+  const std::vector<std::pair<Index, Index>> across =
+      surfaces.formulation == Formulation::point_line_surface
+          ? across_ridge_pairs(surfaces, coordinates, options.points.search.gap)
+          : std::vector<std::pair<Index, Index>>{};
+  std::vector<mortar::PairPoints> kept;
   for (std::size_t f = 0; f < surfaces.slave_faces.size() && surface_part; ++f) {
-    const auto pairs = points.face_pairs(static_cast<Index>(f));
+    std::span<const mortar::PairPoints> pairs = points.face_pairs(static_cast<Index>(f));
+    const auto first = std::lower_bound(across.begin(), across.end(),
+                                        std::pair<Index, Index>{static_cast<Index>(f), -1});
+    if (first != across.end() && first->first == static_cast<Index>(f)) {
+      kept.clear();
+      for (const mortar::PairPoints& pp : pairs)
+        if (!std::binary_search(across.begin(), across.end(),
+                                std::pair<Index, Index>{static_cast<Index>(f), pp.master_face}))
+          kept.push_back(pp);
+      pairs = kept;
+    }
     if (pairs.empty()) continue;
     const mortar::NodeMask removed = surfaces.face_removed.empty() ? 0u : surfaces.face_removed[f];
     const mortar::FaceNodes& sf = surfaces.slave_faces[f];

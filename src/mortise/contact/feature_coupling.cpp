@@ -640,17 +640,18 @@ static std::vector<Crossing> find_crossings(const ContactSurfaces& surfaces,
   return crossing;
 }
 
-/// Per slave segment: whether a nearly parallel master edge (angle below 17.5 degrees) lies
-/// within the search radius with an overlap (the slave segment's closest-point parameters on the
-/// edge reach into [-1, 1]). Such segments are integrated along that edge instead of against
-/// the master faces (edge-to-edge contact over a ridge).
-static std::vector<char> find_parallel(const ContactSurfaces& surfaces,
-                                       std::span<const double> coordinates,
-                                       const Candidates& candidates, double radius) {
+/// The (slave segment, master edge) pairs that are nearly parallel (angle below 17.5 degrees)
+/// with an overlap (the slave segment's closest-point parameters on the edge reach into [-1, 1])
+/// and within the search radius. Such segments are integrated along that edge instead of
+/// against the master faces (edge-to-edge contact over a ridge).
+static std::vector<std::pair<Index, Index>> parallel_pairs(const ContactSurfaces& surfaces,
+                                                           std::span<const double> coordinates,
+                                                           const Candidates& candidates,
+                                                           double radius) {
   const auto at = [&](Index global) {
     return Vec3(Eigen::Map<const Vec3>(&coordinates[3 * global]));
   };
-  std::vector<char> parallel(surfaces.segments.size(), 0);
+  std::vector<std::pair<Index, Index>> out;
   for (std::size_t s = 0; s < surfaces.segments.size(); ++s) {
     const LineSegment& seg = surfaces.segments[s];
     std::array<Vec3, 3> xs;
@@ -675,9 +676,19 @@ static std::vector<char> find_parallel(const ContactSurfaces& surfaces,
       segment_point(me.n_nodes, xm, std::clamp(0.5 * (th0 + th1), -1.0, 1.0), p, t, tt);
       const Vec3 mid = 0.5 * (xs[0] + xs[1]);
       const Vec3 off = (mid - p) - (mid - p).dot(t.normalized()) * t.normalized();
-      if (off.norm() <= radius) parallel[s] = 1;
+      if (off.norm() <= radius) out.push_back({static_cast<Index>(s), e});
     }
   }
+  return out;
+}
+
+/// Per slave segment: whether it has a parallel master edge (parallel_pairs).
+static std::vector<char> find_parallel(const ContactSurfaces& surfaces,
+                                       std::span<const double> coordinates,
+                                       const Candidates& candidates, double radius) {
+  std::vector<char> parallel(surfaces.segments.size(), 0);
+  for (const auto& [s, e] : parallel_pairs(surfaces, coordinates, candidates, radius))
+    parallel[s] = 1;
   return parallel;
 }
 
@@ -1136,6 +1147,58 @@ void add_feature_couplings(const ContactSurfaces& surfaces, std::span<const doub
   if (!surfaces.master_segments.empty())
     add_edge_couplings(surfaces, coordinates, z, linearize, reference_axes, options, master_normals,
                        parallel, edge_pairs, crossing, g, td, tm);
+}
+
+std::vector<std::pair<Index, Index>> across_ridge_pairs(const ContactSurfaces& surfaces,
+                                                        std::span<const double> coordinates,
+                                                        double radius) {
+  std::vector<std::pair<Index, Index>> out;
+  if (surfaces.segments.empty() || surfaces.master_segments.empty()) return out;
+  const auto at = [&](Index global) {
+    return Vec3(Eigen::Map<const Vec3>(&coordinates[3 * global]));
+  };
+  const Candidates candidates = edge_candidates(surfaces, coordinates, radius);
+  const std::vector<std::pair<Index, Index>> pairs =
+      parallel_pairs(surfaces, coordinates, candidates, radius);
+  if (pairs.empty()) return out;
+  // The faces (of `faces`) that have both end nodes a, b of an edge.
+  const auto faces_with = [](std::span<const mortar::FaceNodes> faces, Index a, Index b) {
+    std::vector<Index> found;
+    for (std::size_t f = 0; f < faces.size(); ++f) {
+      bool has_a = false, has_b = false;
+      for (int i = 0; i < fem::n_vertices(faces[f].type); ++i) {
+        has_a = has_a || faces[f].nodes[i] == a;
+        has_b = has_b || faces[f].nodes[i] == b;
+      }
+      if (has_a && has_b) found.push_back(static_cast<Index>(f));
+    }
+    return found;
+  };
+  // The direction in which face f extends from the edge (a, b): from the edge's midpoint to the
+  // face's vertex centroid, perpendicular to the edge.
+  const auto extent = [&](const mortar::FaceNodes& face, Index a, Index b) {
+    const Vec3 xa = at(a), xb = at(b);
+    const Vec3 t = (xb - xa).normalized();
+    Vec3 c = Vec3::Zero();
+    const int n_v = fem::n_vertices(face.type);
+    for (int i = 0; i < n_v; ++i) c += at(face.nodes[i]);
+    const Vec3 d = c / n_v - 0.5 * (xa + xb);
+    return Vec3(d - d.dot(t) * t);
+  };
+  for (const auto& [s, e] : pairs) {
+    const LineSegment& seg = surfaces.segments[s];
+    const LineSegment& me = surfaces.master_segments[e];
+    const Index a = surfaces.slave_nodes[seg.nodes[0]], b = surfaces.slave_nodes[seg.nodes[1]];
+    const Index c = me.nodes[0], d = me.nodes[1];
+    for (Index fs : faces_with(surfaces.slave_faces, a, b)) {
+      const Vec3 bs = extent(surfaces.slave_faces[fs], a, b);
+      for (Index fm : faces_with(surfaces.master_faces, c, d))
+        if (bs.dot(extent(surfaces.master_faces[fm], c, d)) < 0.0) out.push_back({fs, fm});
+    }
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
 }
 
 }  // namespace mortise::contact

@@ -22,6 +22,7 @@
 // D entries of these rows go to ContactGeometry::D_feature (columns in the untransformed basis
 // N), M, gap, normal and frame, the derivative rows and K_c as for the surface part.
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "mortise/contact/contact_geometry.h"
@@ -48,6 +49,19 @@ MasterPoint nearest_master_point(std::span<const mortar::FaceNodes> master_faces
 /// `radius`. A formulation-independent measure of penetration (summary.json, docs/contact.md).
 std::vector<double> signed_distances(const ContactSurfaces& surfaces,
                                      std::span<const double> coordinates, double radius);
+
+/// Edge-to-edge contact of nearly parallel edges (a slave feature segment integrated along a
+/// master ridge): the (slave face, master face) pairs, sorted, that the surface part must not
+/// integrate. They are the slave faces beside such a segment and the master faces beside the
+/// ridge that extend from it to the other side (the directions in which the two faces leave
+/// their edges, perpendicular to them, point apart). Such faces overlap only where the slave
+/// edge has passed the ridge: a strip as wide as the penetration, whose weighted gap is
+/// quadratic in it and has a gradient that vanishes at touching. As a surface row it is a
+/// second, degenerate copy of the line rows' constraint (the saddle-point system became singular
+/// and the cube inverted in the parallel edge-to-edge example, docs/contact.md).
+std::vector<std::pair<Index, Index>> across_ridge_pairs(const ContactSurfaces& surfaces,
+                                                        std::span<const double> coordinates,
+                                                        double radius);
 
 struct FeatureCouplingOptions {
   double search_radius = 0.0;  ///< as the surface part's search gap
