@@ -62,6 +62,12 @@ if(Python3_Interpreter_FOUND)
     COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/examples/edge_to_edge_crossed/check.py
       ${PROJECT_BINARY_DIR}/bin/mortise ${PROJECT_BINARY_DIR}/edge_to_edge_crossed)
   set_tests_properties(EdgeToEdgeCrossed.ForceEqualsReaction PROPERTIES TIMEOUT 300)
+  # Parallel edges (seed 4.9.1.4): line contact along the edge, no penetration, the same line
+  # load at every active edge node, normal force = reactions, quadratic Newton.
+  add_test(NAME EdgeToEdgeParallel.ConstantLineLoad
+    COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/examples/edge_to_edge_parallel/check.py
+      ${PROJECT_BINARY_DIR}/bin/mortise ${PROJECT_BINARY_DIR}/edge_to_edge_parallel)
+  set_tests_properties(EdgeToEdgeParallel.ConstantLineLoad PROPERTIES TIMEOUT 300)
 
   # Mutation fuzzing of the readers through the program (scripts/fuzz.py, docs/reliability.md):
   # a fixed seed, about 300 mutated YAML, Gmsh 4.1/2.2 and Exodus inputs and the regression
