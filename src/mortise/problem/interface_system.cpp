@@ -5,6 +5,7 @@
 
 #include "mortise/base/error.h"
 #include "mortise/base/log.h"
+#include "mortise/base/timer.h"
 #include "mortise/problem/checks.h"
 
 namespace mortise::problem {
@@ -239,17 +240,32 @@ std::vector<double> InterfaceSystem::to_full(const fem::Vector& y_reduced) const
 
 void InterfaceSystem::assemble(double t, const fem::Vector& x, fem::Vector& R,
                                fem::SparseMatrix* K) {
+  Timer timer;
+  const AssemblyPhases before = phases_;
+  assemble_parts(t, x, R, K);
+  // The element loop and the contact evaluation are timed where they run; the rest is the
+  // condensation and the assembly of the system matrix.
+  phases_.condensation +=
+      timer.seconds() - (phases_.solid - before.solid) - (phases_.interfaces - before.interfaces);
+}
+
+void InterfaceSystem::assemble_parts(double t, const fem::Vector& x, fem::Vector& R,
+                                     fem::SparseMatrix* K) {
   if (!contacts_.empty()) {
     assemble_with_contact(t, x, R, K);
     return;
   }
+  Timer solid_timer;
   if (ties_.empty()) {
     solid_.assemble(t, x, R, K);
+    phases_.solid += solid_timer.seconds();
     return;
   }
   const fem::Vector u_r = x.head(n_reduced_);
   condensation_.expand(u_r, u_);
+  solid_timer.reset();
   solid_.assemble(t, u_, R_full_, K ? &K_full_ : nullptr);
+  phases_.solid += solid_timer.seconds();
   condensation_.reduce(R_full_, R_reduced_);
   R.resize(n_dofs());
   R.head(n_reduced_) = R_reduced_;
@@ -279,7 +295,9 @@ void InterfaceSystem::assemble_with_contact(double t, const fem::Vector& x, fem:
   condensation_.expand(u_r, u_);
   // The structure, reduced by the condensed ties (always with its tangent: the contact
   // condensation combines its rows).
+  Timer phase;
   solid_.assemble(t, u_, R_full_, &K_full_);
+  phases_.solid += phase.seconds();
   if (K_reduced_.rows() != n_reduced_) K_reduced_ = condensation_.prepare(solid_.pattern());
   condensation_.reduce(R_full_, R_reduced_);
   condensation_.reduce(K_full_, K_reduced_);
@@ -297,7 +315,9 @@ void InterfaceSystem::assemble_with_contact(double t, const fem::Vector& x, fem:
     std::span<const double> z;
     if (offset >= 0)
       z = std::span<const double>(x.data() + n_reduced_ + n_saddle_ + offset, ci.n_multipliers());
+    phase.reset();
     ci.evaluate(us, z);
+    phases_.interfaces += phase.seconds();
     for (const contact::Triplet& k : ci.stiffness())
       kc.emplace_back(contact_index(k.row()), contact_index(k.col()), k.value());
     if (offset < 0) {

@@ -75,6 +75,15 @@ class InterfaceSystem final : public solver::NonlinearProblem {
   PatternSnapshot contact_pattern() const;
   void restore_contact_pattern(const PatternSnapshot& pattern);
 
+  /// Where assemble() spends its time, summed over every call so far (seconds).
+  struct AssemblyPhases {
+    double solid = 0;         ///< element residuals and tangents (SolidModel::assemble)
+    double interfaces = 0;    ///< contact evaluation: normals, search, integration, linearisation
+    double condensation = 0;  ///< tie condensation T^T K T and the contact condensation/saddle
+                              ///< blocks, the system's assembly into one matrix
+  };
+  const AssemblyPhases& phases() const { return phases_; }
+
  private:
   SolidModel& solid_;
   const mesh::Mesh& mesh_;
@@ -97,7 +106,10 @@ class InterfaceSystem final : public solver::NonlinearProblem {
   // Contact: the last K^ = K_r + K_c and R^ (reduced), for the multiplier recovery.
   fem::SparseMatrix K_hat_;
   fem::Vector R_hat_;
+  AssemblyPhases phases_;
 
+  /// assemble() without the bookkeeping of the condensation's time.
+  void assemble_parts(double t, const fem::Vector& x, fem::Vector& R, fem::SparseMatrix* K);
   void assemble_with_contact(double t, const fem::Vector& x, fem::Vector& R, fem::SparseMatrix* K);
   /// Reduced index of a global dof that contact uses (never a tied slave dof).
   Index contact_index(Index dof) const;

@@ -1,6 +1,7 @@
 #include "mortise/problem/run.h"
 
 #include <omp.h>
+#include <sys/resource.h>
 
 #include <Eigen/Eigenvalues>
 
@@ -461,11 +462,27 @@ namespace {
 
 nlohmann::json timings_json(const RunTimings& t) {
   return {{"setup", t.setup},
-          {"assembly", t.assembly},
-          {"linear_solver", {{"factorisation", t.factorisation}, {"solve", t.linear_solve}}},
+          {"assembly",
+           {{"total", t.assembly},
+            {"solid", t.solid_assembly},
+            {"interfaces", t.interface_evaluation},
+            {"condensation", t.condensation}}},
+          {"linear_solver",
+           {{"factorisation", t.factorisation},
+            {"symbolic", t.symbolic},
+            {"numeric", t.numeric},
+            {"solve", t.linear_solve}}},
           {"output", t.output},
           {"other", t.other()},
-          {"total", t.total}};
+          {"total", t.total},
+          {"peak_memory_mb", t.peak_memory_mb}};
+}
+
+/// The peak resident set size of this process so far, in MB (getrusage).
+double peak_memory_mb() {
+  rusage usage{};
+  if (getrusage(RUSAGE_SELF, &usage) != 0) return 0.0;
+  return static_cast<double>(usage.ru_maxrss) / 1024.0;  // kilobytes on Linux
 }
 
 nlohmann::json cutback_json(const solver::CutbackRecord& c) {
@@ -669,6 +686,7 @@ RunResult run_logged(const input::ProblemConfig& config, const RunOptions& optio
   // Work since the last completed step (for its verbose timing line), from the iterations.
   Timer step_timer;
   double step_assembly = 0, step_linear = 0, extra_assembly = 0;
+  InterfaceSystem::AssemblyPhases phases_before = tied.phases();  // at the last completed step
   const auto on_iteration = [&](int step, double t, const solver::IterationRecord& r) {
     log::info("  step {:3d}  t = {:<10.6g} iter {:2d}  |R| = {:.3e}  |du| = {:.3e}{}", step, t,
               r.iteration, r.residual_norm, r.increment_norm,
@@ -748,6 +766,17 @@ RunResult run_logged(const input::ProblemConfig& config, const RunOptions& optio
         step["interfaces"].push_back(std::move(j));
       }
       step["wall_seconds"] = step_timer.seconds();
+      // This step's phases: assembly over all its attempts (cutbacks included), the linear
+      // solver of the converged Newton solve, and the output so far.
+      const InterfaceSystem::AssemblyPhases& p = tied.phases();
+      const solver::LinearSolverTimes& lt = record.newton.linear_times;
+      step["timings"] = {{"solid", p.solid - phases_before.solid + reaction_assembly},
+                         {"interfaces", p.interfaces - phases_before.interfaces},
+                         {"condensation", p.condensation - phases_before.condensation},
+                         {"symbolic", lt.symbolic},
+                         {"numeric", lt.numeric},
+                         {"solve", lt.solve},
+                         {"output", output_timer.seconds()}};
       summary["steps"].push_back(step);
       write_json(summary_path, summary);
       // Last, so that the restart point never lies ahead of the files written.
@@ -771,11 +800,17 @@ RunResult run_logged(const input::ProblemConfig& config, const RunOptions& optio
       step_output = output_timer.seconds();
       timings.output += step_output;
     }
-    log::detail("  step {:3d} took {} (assembly {}, linear solver {}, output {})", record.step,
-                seconds(step_timer.seconds()), seconds(step_assembly), seconds(step_linear),
-                seconds(step_output));
+    log::detail(
+        "  step {:3d} took {} (assembly {}: elements {}, contact evaluation {}, condensation {}; "
+        "linear solver {}; output {})",
+        record.step, seconds(step_timer.seconds()), seconds(step_assembly),
+        seconds(tied.phases().solid - phases_before.solid + reaction_assembly),
+        seconds(tied.phases().interfaces - phases_before.interfaces),
+        seconds(tied.phases().condensation - phases_before.condensation), seconds(step_linear),
+        seconds(step_output));
     step_timer.reset();
     step_assembly = step_linear = 0;
+    phases_before = tied.phases();
     if (options.stop_after_step > 0 && record.step == options.stop_after_step)
       stop_requested = true;
   };
@@ -790,6 +825,11 @@ RunResult run_logged(const input::ProblemConfig& config, const RunOptions& optio
   result.completed = stepping.completed;
   result.interrupted = stepping.interrupted;
   timings.assembly = stepping.assembly_seconds + extra_assembly;
+  timings.solid_assembly = tied.phases().solid + extra_assembly;
+  timings.interface_evaluation = tied.phases().interfaces;
+  timings.condensation = tied.phases().condensation;
+  timings.symbolic = stepping.linear_times.symbolic;
+  timings.numeric = stepping.linear_times.numeric;
   timings.factorisation = stepping.linear_times.symbolic + stepping.linear_times.numeric;
   timings.linear_solve = stepping.linear_times.solve;
 
@@ -844,17 +884,21 @@ RunResult run_logged(const input::ProblemConfig& config, const RunOptions& optio
   if (!result.failure.empty()) summary["failure"] = result.failure;
   // The figures up to here (writing this last summary is not counted).
   result.wall_seconds = timings.total = timer.seconds();
+  timings.peak_memory_mb = peak_memory_mb();
   if (options.write_files) {
     summary["timings"] = timings_json(timings);
     summary["wall_seconds"] = result.wall_seconds;
     write_json(summary_path, summary);
   }
   log::info(
-      "timings: set-up {}, assembly {}, linear solver {} (factorisation {}, solve {}), output {}, "
-      "other {}, total {}",
-      seconds(timings.setup), seconds(timings.assembly), seconds(timings.linear()),
-      seconds(timings.factorisation), seconds(timings.linear_solve), seconds(timings.output),
-      seconds(timings.other()), seconds(timings.total));
+      "timings: set-up {}, assembly {} (elements {}, contact evaluation {}, condensation {}), "
+      "linear solver {} (symbolic {}, numeric {}, solve {}), output {}, other {}, total {}; peak "
+      "memory {:.0f} MB",
+      seconds(timings.setup), seconds(timings.assembly), seconds(timings.solid_assembly),
+      seconds(timings.interface_evaluation), seconds(timings.condensation),
+      seconds(timings.linear()), seconds(timings.symbolic), seconds(timings.numeric),
+      seconds(timings.linear_solve), seconds(timings.output), seconds(timings.other()),
+      seconds(timings.total), timings.peak_memory_mb);
   if (result.interrupted)
     log::notice(
         "{}; the {} completed step(s) are kept{}", result.failure, result.n_steps,

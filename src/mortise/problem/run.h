@@ -65,12 +65,18 @@ std::size_t remove_previous_results(const std::filesystem::path& directory);
 
 /// Wall-clock seconds of the phases of a run.
 struct RunTimings {
-  double setup = 0;          ///< reading the mesh, building the model and interfaces
-  double assembly = 0;       ///< residuals and tangents (every Newton iteration, reactions)
-  double factorisation = 0;  ///< linear solver: symbolic analysis and numeric factorisation
-  double linear_solve = 0;   ///< linear solver: forward/back substitution
-  double output = 0;         ///< VTU/PVD/Exodus files and summary.json
+  double setup = 0;     ///< reading the mesh, building the model and interfaces
+  double assembly = 0;  ///< residuals and tangents (every Newton iteration, reactions), of which:
+  double solid_assembly = 0;        ///<   element residuals and tangents
+  double interface_evaluation = 0;  ///<   contact: normals, search, integration, linearisation
+  double condensation = 0;          ///<   tie and contact condensation, system assembly
+  double factorisation = 0;         ///< linear solver: symbolic + numeric factorisation
+  double symbolic = 0;              ///<   symbolic analysis (ordering)
+  double numeric = 0;               ///<   numeric factorisation
+  double linear_solve = 0;          ///< linear solver: forward/back substitution
+  double output = 0;                ///< VTU/PVD/Exodus files and summary.json
   double total = 0;
+  double peak_memory_mb = 0;  ///< the process's peak resident set size
   double linear() const { return factorisation + linear_solve; }
   double other() const { return total - setup - assembly - linear() - output; }
 };
