@@ -158,8 +158,21 @@ TEST(CommandLine, VerbosePrintsTimingsAndTheLogIsKeptWithTheResults) {
   for (const char* key : {"setup", "assembly", "linear_solver", "output", "other", "total"})
     EXPECT_TRUE(summary["timings"].contains(key)) << key;
   EXPECT_GT(summary["timings"]["total"].get<double>(), 0.0);
-  EXPECT_GT(summary["timings"]["assembly"].get<double>(), 0.0);
+  // The assembly's phases add up to it (timers inside and around InterfaceSystem::assemble).
+  const nlohmann::json& assembly = summary["timings"]["assembly"];
+  const double total = assembly["total"].get<double>();
+  EXPECT_GT(total, 0.0);
+  EXPECT_GT(assembly["solid"].get<double>(), 0.0);
+  const double phases = assembly["solid"].get<double>() + assembly["interfaces"].get<double>() +
+                        assembly["condensation"].get<double>();
+  EXPECT_NEAR(phases, total, 0.1 * total + 5e-3);
+  for (const char* key : {"factorisation", "symbolic", "numeric", "solve"})
+    EXPECT_TRUE(summary["timings"]["linear_solver"].contains(key)) << key;
+  EXPECT_GT(summary["timings"]["peak_memory_mb"].get<double>(), 1.0);
   EXPECT_GT(summary["steps"][0]["wall_seconds"].get<double>(), 0.0);
+  for (const char* key :
+       {"solid", "interfaces", "condensation", "symbolic", "numeric", "solve", "output"})
+    EXPECT_TRUE(summary["steps"][0]["timings"].contains(key)) << key;
   // The log file holds what the terminal showed.
   EXPECT_EQ(read(dir / "normal" / "mortise.log"), normal.out + normal.err);
   EXPECT_EQ(read(dir / "verbose" / "mortise.log"), verbose.out + verbose.err);
