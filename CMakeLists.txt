@@ -14,6 +14,9 @@ option(MORTISE_WERROR "Treat warnings as errors" OFF)
 option(MORTISE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(MORTISE_BUILD_TESTS "Build the test suite" ON)
 option(MORTISE_BUILD_BENCH "Build the benchmarks" ON)
+# libFuzzer targets of the readers (fuzz/), built with clang: the library components they need
+# and the targets only (no program, no tests), instrumented with -fsanitize=fuzzer,address,undefined.
+option(MORTISE_FUZZ "Build the libFuzzer targets (clang; the preset `fuzz`)" OFF)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -34,12 +37,28 @@ if(MORTISE_SANITIZE)
   target_link_options(mortise_options INTERFACE -fsanitize=address,undefined)
 endif()
 
+if(MORTISE_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "MORTISE_FUZZ needs clang (libFuzzer): use the preset `fuzz` (clang++-14)")
+  endif()
+  # The libraries get coverage instrumentation without libFuzzer's main (fuzzer-no-link); the
+  # targets link libFuzzer (fuzz/CMakeLists.txt). UB aborts, as in the asan preset.
+  target_compile_options(mortise_options INTERFACE
+    -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+    -fno-sanitize-recover=undefined)
+  target_link_options(mortise_options INTERFACE -fsanitize=address,undefined)
+endif()
+
 add_subdirectory(src)
-add_subdirectory(apps)
-if(MORTISE_BUILD_TESTS)
+if(MORTISE_FUZZ)
+  add_subdirectory(fuzz)
+else()
+  add_subdirectory(apps)
+endif()
+if(MORTISE_BUILD_TESTS AND NOT MORTISE_FUZZ)
   enable_testing()
   add_subdirectory(tests)
 endif()
-if(MORTISE_BUILD_BENCH)
+if(MORTISE_BUILD_BENCH AND NOT MORTISE_FUZZ)
   add_subdirectory(bench)
 endif()

@@ -2,6 +2,7 @@
 #   make demo   install what is missing, build, run the flagship example, print where results are
 #   make test   install what is missing, build, run the whole test suite (exit code = result)
 #   make install PREFIX=DIR   build the program and copy it to DIR/bin/mortise (default /usr/local)
+#   make fuzz   build the libFuzzer targets (clang, preset "fuzz") and run each for FUZZ_TIME s
 # CI (CI=true in the environment) builds with -Werror through the "ci" preset.
 
 PRESET ?= $(if $(filter true,$(CI)),ci,release)
@@ -10,8 +11,9 @@ JOBS ?= $(shell nproc)
 DEMO ?= examples/meshtying_patch/meshtying_patch_mixed.yaml
 DEMO_OUT ?= results/demo
 PREFIX ?= /usr/local
+FUZZ_TIME ?= 30
 
-.PHONY: all setup configure build test demo install asan bench format clean
+.PHONY: all setup configure build test demo install asan fuzz bench format clean
 
 all: build
 
@@ -43,11 +45,18 @@ asan: setup
 	@ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=$(CURDIR)/.ci/lsan.supp \
 	  UBSAN_OPTIONS=print_stacktrace=1 ctest --preset asan -E "Convergence|HertzStudy|Example.*(contact_patch|hertz|ironing)"
 
+# libFuzzer targets of the readers (docs/reliability.md, "Coverage-guided fuzzing"): FUZZ_TIME
+# seconds per target; fails on a crash, a leak, undefined behaviour or an input that takes over 20 s.
+fuzz: setup
+	@cmake --preset fuzz >/dev/null
+	@cmake --build --preset fuzz -j $(JOBS)
+	@python3 scripts/fuzz_targets.py --time $(FUZZ_TIME)
+
 bench: build
 	@for b in build/release/bench/*_bench; do echo "== $$b"; $$b; done
 
 format:
-	@find src apps tests bench -name '*.h' -o -name '*.cpp' | xargs clang-format -i
+	@find src apps tests bench fuzz -name '*.h' -o -name '*.cpp' | xargs clang-format -i
 
 clean:
 	@rm -rf build results

@@ -1,8 +1,8 @@
 // Restart (issue 13 item 4, docs/reliability.md "Restart"): a contact run stopped after step 2
 // and continued with `--restart` gives the uninterrupted run's later steps (displacements and
 // contact multipliers to 1e-12; in fact to the bit), keeps and appends to the earlier output,
-// and records the restart in summary.json; a changed input is refused naming the change, and a
-// missing restart file is a clear error.
+// and records the restart in summary.json, results.exo included; a changed input is refused
+// naming the change, and a missing restart file is a clear error.
 #include <fmt/format.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "mortise/output/exodus_readback.h"
 #include "mortise/output/pvd_writer.h"
 #include "support/cli.h"
 #include "support/vtu_reader.h"
@@ -81,6 +82,42 @@ double max_abs(const fs::path& a, const std::string& field) {
   double m = 0;
   for (double v : f.find_point_array(field)->values) m = std::max(m, std::abs(v));
   return m;
+}
+
+/// Every field ResultWriter writes to results.exo (the contact problem has no tying multipliers).
+struct ExodusField {
+  const char* name;
+  output::FieldAssociation association;
+  int n_components;
+};
+constexpr ExodusField exodus_fields[] = {
+    {"displacement", output::FieldAssociation::point, 3},
+    {"cauchy_stress", output::FieldAssociation::point, 6},
+    {"reaction_force", output::FieldAssociation::point, 3},
+    // Components "1", "2", "3": the variables principal_stress_1, _2, _3.
+    {"principal_stress_1", output::FieldAssociation::point, 1},
+    {"principal_stress_2", output::FieldAssociation::point, 1},
+    {"principal_stress_3", output::FieldAssociation::point, 1},
+    {"cell_cauchy_stress", output::FieldAssociation::cell, 6},
+    {"von_mises", output::FieldAssociation::cell, 1},
+    {"block", output::FieldAssociation::cell, 1},
+    {"body", output::FieldAssociation::cell, 1},
+};
+
+/// The largest difference of any field of results.exo between two runs, over every step (the
+/// files must hold the same times).
+double max_exodus_difference(const fs::path& a, const fs::path& b) {
+  const std::vector<double> times = output::read_exodus_times(a);
+  if (times != output::read_exodus_times(b)) return INFINITY;
+  double d = 0;
+  for (int step = 1; step <= static_cast<int>(times.size()); ++step)
+    for (const ExodusField& f : exodus_fields) {
+      const auto x = output::read_exodus_field(a, f.association, f.name, f.n_components, step);
+      const auto y = output::read_exodus_field(b, f.association, f.name, f.n_components, step);
+      if (x.size() != y.size()) return INFINITY;
+      for (std::size_t i = 0; i < x.size(); ++i) d = std::max(d, std::abs(x[i] - y[i]));
+    }
+  return d;
 }
 
 /// Runs the problem to `dir`, stopped after step 2 (exit 130, as SIGINT would).
@@ -154,6 +191,57 @@ TEST(Restart, ContinuedRunEqualsTheUninterruptedRun) {
   const auto again = cli.run("run " + input.string() + " -o " + part.string() + " --restart");
   EXPECT_EQ(again.exit_code, 3) << again.output;
   EXPECT_THAT(again.output, HasSubstr("nothing to continue"));
+}
+
+// results.exo is continued: its steps up to the restart are kept and the later ones appended, to
+// the uninterrupted run's values; a step written to it whose restart point was not stored (the
+// run died between the two) is dropped and computed again.
+TEST(Restart, ExodusOutputIsContinued) {
+  Cli cli(MORTISE_BINARY, "mortise_restart_exodus");
+  const fs::path input = cli.write("contact.yaml", problem() + "output: {exodus: true}\n");
+  const fs::path full = cli.work() / "full", part = cli.work() / "part",
+                 ahead = cli.work() / "ahead";
+  for (const fs::path& d : {full, part, ahead}) fs::remove_all(d);
+  const auto f = cli.run("run " + input.string() + " -o " + full.string());
+  ASSERT_EQ(f.exit_code, 0) << f.output;
+  const std::vector<double> times = {0, 1, 2, 3, 4};  // the t = 0 frame and steps 1 to 4
+  ASSERT_EQ(output::read_exodus_times(full / "results.exo"), times);
+
+  // Stopped after step 2, continued.
+  run_stopped(cli, input, part);
+  EXPECT_EQ(output::read_exodus_times(part / "results.exo"), std::vector<double>({0, 1, 2}));
+  const auto r = cli.run("run " + input.string() + " -o " + part.string() + " --restart");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(output::read_exodus_times(part / "results.exo"), times);
+  const double d_part = max_exodus_difference(full / "results.exo", part / "results.exo");
+
+  // A step written but not checkpointed: stopped after step 2, continued and stopped after
+  // step 3, then the restart file of step 2 put back. results.exo holds t = 3, restart.bin
+  // knows t = 2: the restart drops t = 3 and computes it again.
+  run_stopped(cli, input, ahead);
+  fs::copy_file(ahead / "restart.bin", cli.work() / "restart_step2.bin",
+                fs::copy_options::overwrite_existing);
+  const auto s3 =
+      cli.run("run " + input.string() + " -o " + ahead.string() + " --restart --stop-after-step 3");
+  ASSERT_EQ(s3.exit_code, 130) << s3.output;
+  ASSERT_EQ(output::read_exodus_times(ahead / "results.exo"), std::vector<double>({0, 1, 2, 3}));
+  fs::copy_file(cli.work() / "restart_step2.bin", ahead / "restart.bin",
+                fs::copy_options::overwrite_existing);
+  const auto a = cli.run("run " + input.string() + " -o " + ahead.string() + " --restart");
+  ASSERT_EQ(a.exit_code, 0) << a.output;
+  EXPECT_THAT(a.output, HasSubstr("restart: continuing from step 2 (t = 2)"));
+  EXPECT_EQ(output::read_exodus_times(ahead / "results.exo"), times);
+  const double d_ahead = max_exodus_difference(full / "results.exo", ahead / "results.exo");
+
+  RecordProperty("max_exodus_difference", fmt::format("{:.3g}", std::max(d_part, d_ahead)));
+  std::cout << "results.exo, every field and step: max |restart - full| = " << d_part
+            << " (stopped after step 2), " << d_ahead << " (a step written but not checkpointed)\n";
+  EXPECT_LE(d_part, 1e-12);
+  EXPECT_LE(d_ahead, 1e-12);
+  // The VTU series is continued alongside, as without Exodus.
+  EXPECT_EQ(output::read_pvd(part / "results.pvd"), output::read_pvd(full / "results.pvd"));
+  EXPECT_EQ(output::read_pvd(ahead / "results.pvd"), output::read_pvd(full / "results.pvd"));
+  EXPECT_FALSE(fs::exists(part / "results.exo.tmp"));
 }
 
 TEST(Restart, AChangedInputIsRefusedNamingTheChange) {

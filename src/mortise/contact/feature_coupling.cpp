@@ -1153,7 +1153,7 @@ std::vector<double> signed_distances(const ContactSurfaces& surfaces,
   const Candidates candidates = search(queries, surfaces.master_faces, coordinates, radius);
   const mortar::NodalNormals normals = mortar::nodal_normals(surfaces.master_faces, coordinates);
   for (Index j = 0; j < ns; ++j) {
-    const Vec3 x(Eigen::Map<const Vec3>(&coordinates[3 * surfaces.slave_nodes[j]]));
+    const Vec3 x = Eigen::Map<const Vec3>(&coordinates[3 * surfaces.slave_nodes[j]]);
     const MasterPoint mp =
         nearest_master_point(surfaces.master_faces, candidates.of(j), coordinates, x);
     if (mp.face < 0 || !mp.inside) continue;

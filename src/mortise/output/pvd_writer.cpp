@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "mortise/base/error.h"
+#include "mortise/output/atomic_file.h"
 
 namespace mortise::output {
 
@@ -31,18 +32,7 @@ void PvdWriter::write() const {
     out +=
         fmt::format("    <DataSet timestep=\"{:.17g}\" part=\"0\" file=\"{}\"/>\n", e.time, e.file);
   out += "  </Collection>\n</VTKFile>\n";
-  std::filesystem::path tmp = path_;
-  tmp += ".tmp";
-  {
-    std::ofstream file(tmp, std::ios::trunc);
-    MORTISE_CHECK(file.good(), "PVD writer: cannot open '{}' for writing", tmp.string());
-    file << out;
-    MORTISE_CHECK(file.good(), "PVD writer: writing '{}' failed", tmp.string());
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path_, ec);
-  MORTISE_CHECK(!ec, "PVD writer: cannot rename '{}' to '{}': {}", tmp.string(), path_.string(),
-                ec.message());
+  write_file_atomically(path_, out, "PVD writer");
 }
 
 std::vector<PvdEntry> read_pvd(const std::filesystem::path& pvd_path) {

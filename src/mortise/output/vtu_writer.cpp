@@ -11,6 +11,7 @@
 
 #include "mortise/base/error.h"
 #include "mortise/fem/node_ordering.h"
+#include "mortise/output/atomic_file.h"
 #include "mortise/output/base64.h"
 
 namespace mortise::output {
@@ -176,18 +177,7 @@ void write_vtu(const std::filesystem::path& path, const mesh::Mesh& mesh,
   }
   out += "    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n";
 
-  std::filesystem::path tmp = path;
-  tmp += ".tmp";
-  {
-    std::ofstream file(tmp, std::ios::binary | std::ios::trunc);
-    MORTISE_CHECK(file.good(), "{}: cannot open '{}' for writing", context, tmp.string());
-    file.write(out.data(), static_cast<std::streamsize>(out.size()));
-    MORTISE_CHECK(file.good(), "{}: writing '{}' failed", context, tmp.string());
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  MORTISE_CHECK(!ec, "{}: cannot rename '{}' to '{}': {}", context, tmp.string(), path.string(),
-                ec.message());
+  write_file_atomically(path, out, context);
 }
 
 }  // namespace mortise::output

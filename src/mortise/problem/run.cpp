@@ -110,7 +110,12 @@ class ResultWriter {
       else
         vtu_.emplace(directory, results_base, options);
     }
-    if (config.output.exodus) exodus_.emplace(directory / exodus_file_name, mesh);
+    if (config.output.exodus) {
+      if (resume_up_to)  // restart: results.exo keeps its steps up to the restart time
+        exodus_.emplace(directory / exodus_file_name, mesh, *resume_up_to);
+      else
+        exodus_.emplace(directory / exodus_file_name, mesh);
+    }
     for (std::size_t b = 0; b < mesh.blocks.size(); ++b)
       for (Index c = 0; c < mesh.blocks[b].n_cells(); ++c) {
         block_ids_.push_back(mesh.blocks[b].id);
@@ -557,10 +562,6 @@ void check_restart(const RestartPoint& point, const std::filesystem::path& file,
                    const mesh::Mesh& mesh, const InterfaceSystem& tied) {
   const RestartComparison comparison = compare_with_restart(point, text, config, fingerprint(mesh));
   std::vector<std::string> refused = comparison.refused;
-  if (config.output.exodus)
-    refused.push_back(
-        "`output.exodus: true`: results.exo cannot be continued yet (write the VTU series only "
-        "for runs that may be restarted)");
   if (refused.empty()) {
     if (static_cast<Index>(point.state.size()) != tied.n_dofs())
       refused.push_back(fmt::format("the stored state has {} unknowns, this problem {}",
@@ -672,18 +673,35 @@ RunResult run_logged(const input::ProblemConfig& config, const RunOptions& optio
   std::optional<ResultWriter> writer;
   std::optional<InterfaceOutput> interface_output;
   std::optional<GlobalValuesCsv> globals;
+  // A result file could not be written (a full disk): summary.json says so if it still can be
+  // written (it is small; otherwise its previous complete version stays), and the caller reports
+  // the error (exit code 4).
+  const auto record_output_failure = [&](const OutputError& e) {
+    summary["status"] = "output_failed";
+    summary["failure"] = e.what();
+    summary["wall_seconds"] = timer.seconds();
+    try {
+      write_json(summary_path, summary);
+    } catch (const Error&) {
+    }
+  };
   timings.setup = timer.seconds();
   if (options.write_files) {
     Timer output_timer;
-    writing([&] {
-      writer.emplace(config, mesh, result.output_directory, !tied.tying_interfaces().empty(),
-                     resume_up_to);
-      if (!restart) writer->write_initial();
-      interface_output.emplace(result.output_directory, tied, mesh, resume_up_to);
-      globals.emplace(result.output_directory / globals_file_name, config, mesh, tied,
-                      restart ? restart->step : -1);
-      write_json(summary_path, summary);
-    });
+    try {
+      writing([&] {
+        writer.emplace(config, mesh, result.output_directory, !tied.tying_interfaces().empty(),
+                       resume_up_to);
+        if (!restart) writer->write_initial();
+        interface_output.emplace(result.output_directory, tied, mesh, resume_up_to);
+        globals.emplace(result.output_directory / globals_file_name, config, mesh, tied,
+                        restart ? restart->step : -1);
+        write_json(summary_path, summary);
+      });
+    } catch (const OutputError& e) {
+      record_output_failure(e);
+      throw;
+    }
     timings.output += output_timer.seconds();
   }
 
@@ -832,8 +850,13 @@ RunResult run_logged(const input::ProblemConfig& config, const RunOptions& optio
   observer.on_step = on_step;
   observer.on_cutback = on_cutback;
   observer.stop = [&] { return stop_requested || (options.stop && options.stop()); };
-  const solver::SteppingResult stepping =
-      solver::run_steps(tied, state, steps, newton, linear, observer, start);
+  solver::SteppingResult stepping;
+  try {
+    stepping = solver::run_steps(tied, state, steps, newton, linear, observer, start);
+  } catch (const OutputError& e) {
+    record_output_failure(e);
+    throw;
+  }
   result.n_steps = static_cast<int>(stepping.steps.size());
   result.completed = stepping.completed;
   result.interrupted = stepping.interrupted;
