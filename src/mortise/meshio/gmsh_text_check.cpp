@@ -4,8 +4,10 @@
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <optional>
 #include <set>
+#include <string>
 #include <unordered_map>
 #include <utility>
 #include <vector>
@@ -69,17 +71,18 @@ class Checker {
     }
   }
 
-  void run() {
+  /// True when the whole file was checked.
+  bool run() {
     bool format_seen = false;
     while (next_ < lines_.size()) {
       const std::size_t at = next_;
       const Tokens t = tokens(lines_[next_++]);
       if (t.empty()) continue;
       if (t[0] == "$MeshFormat") {
-        if (!read_format(at)) return;  // a format this check does not cover
+        if (!read_format(at)) return false;  // a format this check does not cover
         format_seen = true;
       } else if (!format_seen) {
-        return;  // no $MeshFormat first: an old (1.0) file or not a mesh; Gmsh reports it
+        return false;  // no $MeshFormat first: not a mesh; Gmsh reports it
       } else if (t[0] == "$PhysicalNames") {
         read_physical_names(at);
       } else if (t[0] == "$Entities") {
@@ -94,6 +97,7 @@ class Checker {
         skip_section(at, std::string(t[0]));
       }  // text outside of sections: Gmsh skips it too
     }
+    return format_seen;
   }
 
  private:
@@ -196,15 +200,22 @@ class Checker {
     std::size_t at = 0;
     const Tokens t = section_line(start, "$MeshFormat", at);
     if (t.size() < 3) fail_at(at, "$MeshFormat: expected 'version file-type data-size'");
-    const std::string_view version = t[0];
     const long long file_type = integer(t[1], at, "$MeshFormat file-type");
     if (file_type != 0) return false;  // binary: left to Gmsh
-    if (version == "4.1") {
+    // The version as Gmsh reads it (sscanf "%lf": the longest prefix that is a number), and the
+    // reader it picks with it: below 3 (0, 1, -5, ...) the 2.x reader, from 4.1 on the 4.1
+    // format. Checking only the strings "2.x" and "4.1" let files saying "4.2" or "0" through:
+    // libgmsh crashed on one and allocated 7 GB for another (fuzz_regressions/README.md).
+    const std::string token(t[0]);
+    char* end = nullptr;
+    const double version = std::strtod(token.c_str(), &end);
+    if (end == token.c_str() || !std::isfinite(version)) return false;  // Gmsh reports it
+    if (version >= 4.1) {
       v4_ = true;
-    } else if (version.substr(0, 2) == "2." || version == "2") {
-      v4_ = false;
+    } else if (version < 3) {
+      v4_ = false;  // 1.0 files ($NOD, $ELM) have none of the sections checked
     } else {
-      return false;
+      return false;  // 3.0 and 4.0: formats this check does not cover
     }
     expect_end(start, "$MeshFormat");
     return true;
@@ -455,8 +466,8 @@ class Checker {
 
 }  // namespace
 
-void check_gmsh_text(std::string_view text, const std::string& file) {
-  Checker(text, file).run();
+bool check_gmsh_text(std::string_view text, const std::string& file) {
+  return Checker(text, file).run();
 }
 
 }  // namespace mortise::meshio

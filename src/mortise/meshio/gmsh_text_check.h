@@ -18,14 +18,17 @@
 //    error here: the input reader reports the empty block or set where the YAML uses it.)
 //
 // One entity, node or element per line, as Gmsh and other writers produce them. Binary files and
-// other format versions: only $MeshFormat is looked at; the rest is left to Gmsh.
+// versions 3.0 and 4.0: only $MeshFormat is looked at; the rest is left to Gmsh (whose binary
+// reader trusts the counts too: tests/data/gmsh_unchecked/).
 #include <string>
 #include <string_view>
 
 namespace mortise::meshio {
 
 /// Throws mortise::InputError naming `file` and the line of the first problem found in `text`
-/// (the whole .msh file). Returns normally for files it does not check (binary, other versions).
-void check_gmsh_text(std::string_view text, const std::string& file);
+/// (the whole .msh file). Returns true when the file was checked, false for files (or the part
+/// after a $MeshFormat) it does not check: binary, versions 3.0 and 4.0, no $MeshFormat first.
+/// The version is read as Gmsh reads it: below 3 the 2.x format, from 4.1 on the 4.1 format.
+bool check_gmsh_text(std::string_view text, const std::string& file);
 
 }  // namespace mortise::meshio
