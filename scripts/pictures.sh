@@ -4,7 +4,7 @@
 #      install, deliberately not part of scripts/setup.sh or the tests),
 #   2. run the examples with the mortise binary into a temporary folder,
 #   3. render the PNGs with xvfb-run pvbatch scripts/render_contact.py into the examples'
-#      folders (examples/contact_patch, examples/edge_contact).
+#      folders (examples/contact_patch, edge_contact, edge_to_edge_crossed, edge_to_edge_parallel).
 #
 #   bash scripts/pictures.sh            # everything
 #   MORTISE=path/to/mortise PICTURES_RUNS=/tmp/runs bash scripts/pictures.sh
@@ -39,6 +39,9 @@ cases=(
   "edge_contact examples/edge_contact/edge_contact.yaml"
   "edge_contact_mortar examples/edge_contact/edge_contact_mortar.yaml"
   "edge_contact_nts examples/edge_contact/edge_contact_nts.yaml"
+  "edge_contact_hex20 examples/edge_contact/edge_contact_hex20.yaml"
+  "edge_to_edge_crossed examples/edge_to_edge_crossed/edge_to_edge_crossed.yaml"
+  "edge_to_edge_parallel examples/edge_to_edge_parallel/edge_to_edge_parallel.yaml"
 )
 for c in "${cases[@]}"; do
   read -r name input <<<"$c"

@@ -57,6 +57,24 @@ CASES = {
         traction=("contact_pressure", None), multiplier_class=False,
         label="edge contact, node_to_segment",
         body_view=EDGE_BODY_VIEW, surface_view=EDGE_SURFACE_VIEW),
+    "edge_contact_hex20": dict(
+        folder="examples/edge_contact", interface="edge", scale=1.0,
+        traction=("line_traction", "Magnitude"), multiplier_class=False,
+        label="edge contact, point_line_surface, hex20",
+        body_view=EDGE_BODY_VIEW, surface_view=EDGE_SURFACE_VIEW),
+    # The crossed cubes: the lower edge along y, the upper along x, seen obliquely; the slave
+    # surface (the upper cube's two lower faces) from below. One active node carries the force.
+    "edge_to_edge_crossed": dict(
+        folder="examples/edge_to_edge_crossed", interface="edges", scale=1.0,
+        traction=("contact_force", "Magnitude"), multiplier_class=True,
+        label="crossed edges, point_line_surface",
+        body_view=((1.0, -1.3, 0.5), (0, 0, 1)), surface_view=((0.05, 0.05, -1.0), (1, 0, 0))),
+    # The parallel cubes: both edges along x, seen along them (the two squares' corners meet).
+    "edge_to_edge_parallel": dict(
+        folder="examples/edge_to_edge_parallel", interface="edges", scale=1.0,
+        traction=("line_traction", "Magnitude"), multiplier_class=True,
+        label="parallel edges, point_line_surface",
+        body_view=((1.0, 0.25, 0.15), (0, 0, 1)), surface_view=((0.1, 0.05, -1.0), (1, 0, 0))),
 }
 EDGE_MONTAGE = ["edge_contact", "edge_contact_mortar", "edge_contact_nts"]
 
@@ -229,7 +247,7 @@ def render_case(case, runs, repo):
         bar.WindowLocation = "Any Location"
         bar.Position = [0.87, 0.3]
         title(view, "%s: multiplier class of the slave nodes" % c["label"])
-        camera(view, (0, 0, 1), (0, 1, 0), zoom=1.1)
+        camera(view, *c["surface_view"], zoom=1.1)
         path = os.path.join(out_dir, "%s_multiplier_class.png" % case)
         save(view, path)
         written.append(path)
