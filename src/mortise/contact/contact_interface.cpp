@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <Eigen/LU>
+
 #include "mortise/base/error.h"
 #include "mortise/base/log.h"
 #include "mortise/fem/reference_cell.h"
@@ -35,12 +37,6 @@ ContactInterface::ContactInterface(const mesh::Mesh& mesh, const ContactSpec& sp
                     spec.multiplier == mortar::MultiplierKind::dual,
                 "contact interface '{}': condensation needs dual multipliers; use `solution: "
                 "saddle_point` with standard multipliers",
-                name_);
-  MORTISE_CHECK(spec.solution == solver::ConstraintSolution::saddle_point ||
-                    spec.settings.formulation != Formulation::point_line_surface,
-                "contact interface '{}': formulation point_line_surface needs `solution: "
-                "saddle_point` (the condensation of line and point multipliers is not "
-                "implemented yet)",
                 name_);
   std::vector<mortar::FaceNodes> slave = faces_of(mesh, spec.slave);
   std::vector<mortar::FaceNodes> master = faces_of(mesh, spec.master);
@@ -301,9 +297,267 @@ void ContactInterface::evaluate(std::span<const double> u, std::span<const doubl
   // Pass 2: linearisation of the active nodes (and K_c at the current multipliers).
   geometry_ = evaluate_contact(surfaces_, x, z_, active_, axes_, options_);
   last_x_ = std::move(x);
+  if (solution_ == solver::ConstraintSolution::condensation &&
+      surfaces_.formulation == Formulation::point_line_surface)
+    condense_rows();
+}
+
+namespace {
+
+/// Sorts by index and sums duplicates.
+void merge(std::vector<std::pair<Index, double>>& v) {
+  std::sort(v.begin(), v.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::size_t n = 0;
+  for (std::size_t k = 0; k < v.size(); ++k) {
+    if (n > 0 && v[n - 1].first == v[k].first)
+      v[n - 1].second += v[k].second;
+    else
+      v[n++] = v[k];
+  }
+  v.resize(n);
+}
+
+}  // namespace
+
+void ContactInterface::condense_rows() {
+  const Index ns = n_slave();
+  const ContactGeometry& g = geometry_;
+  // F = D^N^T as in saddle_blocks(): column j of F is the force of multiplier j on the slave
+  // nodes. Off-diagonal D entries at round-off (1e-12 of the row's largest: the consistent dual
+  // basis makes the surface rows biorthogonal, the 1D dual basis the line rows of a fully
+  // covered straight segment) are dropped: they would chain whole surfaces into one block.
+  std::vector<double> scale(ns, 1.0);
+  std::vector<int> edge_of(ns, -1);
+  for (std::size_t e = 0; e < surfaces_.edges.size(); ++e) {
+    scale[surfaces_.edges[e].mid] = 1.0 / (1.0 - 2.0 * surfaces_.edges[e].alpha);
+    edge_of[surfaces_.edges[e].mid] = static_cast<int>(e);
+  }
+  force_rows_.assign(ns, {});
+  for (Index j = 0; j < ns; ++j) {
+    if (!active_[j]) continue;  // z_j = 0
+    double largest = 0.0;
+    for (RowMatrix::InnerIterator it(g.D_matrix, j); it; ++it)
+      largest = std::max(largest, std::abs(it.value()));
+    for (RowMatrix::InnerIterator it(g.D_feature, j); it; ++it)
+      largest = std::max(largest, std::abs(it.value()));
+    const double tiny = 1e-12 * largest;
+    for (RowMatrix::InnerIterator it(g.D_matrix, j); it; ++it) {
+      const Index i = it.col();
+      if (i != j && std::abs(it.value()) <= tiny) continue;
+      force_rows_[i].push_back({j, it.value() * scale[i]});
+      if (edge_of[i] >= 0) {
+        const mortar::EdgeTransformation& e = surfaces_.edges[edge_of[i]];
+        const double c = -it.value() * e.alpha / (1.0 - 2.0 * e.alpha);
+        force_rows_[e.vertex[0]].push_back({j, c});
+        force_rows_[e.vertex[1]].push_back({j, c});
+      }
+    }
+    for (RowMatrix::InnerIterator it(g.D_feature, j); it; ++it) {
+      const Index k = it.col();
+      if (k != j && std::abs(it.value()) <= tiny) continue;
+      force_rows_[k].push_back({j, it.value()});
+    }
+  }
+  for (SparseVector& row : force_rows_) merge(row);
+
+  // Per component c: the unknowns z_j[c] of the active nodes with c free, from their own rows
+  // y_j[c] + sum_k F_jk z_k[c] = 0. Row j depends on z_k (k != j, F_jk != 0): the strongly
+  // connected components of that graph (Tarjan) come out dependencies first, and each is one
+  // dense solve (mostly 1 x 1: D is triangular across the classes surface -> line -> point).
+  std::vector<char> in(ns);
+  for (int c = 0; c < 3; ++c) {
+    for (Index j = 0; j < ns; ++j) in[j] = active_[j] && !((prescribed_[j] >> c) & 1u);
+    if (c > 0) {
+      bool same = true;
+      for (Index j = 0; j < ns && same; ++j)
+        same = (in[j] != 0) == (active_[j] && !((prescribed_[j] >> (c - 1)) & 1u));
+      if (same) {
+        weights_[c] = weights_[c - 1];
+        continue;
+      }
+    }
+    std::vector<SparseVector>& W = weights_[c];
+    W.assign(ns, {});
+    std::vector<Index> index(ns, -1), low(ns, 0), stack;
+    std::vector<char> on_stack(ns, 0);
+    Index counter = 0;
+    // Iterative Tarjan: (node, position in its force row).
+    std::vector<std::pair<Index, std::size_t>> call;
+    std::vector<Index> block;
+    const auto solve_block = [&](const std::vector<Index>& nodes) {
+      const int m = static_cast<int>(nodes.size());
+      const auto local = [&](Index k) {
+        for (int a = 0; a < m; ++a)
+          if (nodes[a] == k) return a;
+        return -1;
+      };
+      Eigen::MatrixXd F = Eigen::MatrixXd::Zero(m, m);
+      std::vector<SparseVector> b(m);
+      for (int a = 0; a < m; ++a) {
+        const Index j = nodes[a];
+        b[a].push_back({j, 1.0});
+        for (const auto& [k, f] : force_rows_[j]) {
+          if (!in[k]) continue;
+          const int l = local(k);
+          if (l >= 0) {
+            F(a, l) += f;
+          } else {
+            for (const auto& [i, w] : W[k]) b[a].push_back({i, -f * w});
+          }
+        }
+        merge(b[a]);
+      }
+      const auto node_list = [&] {
+        std::string out;
+        for (Index j : nodes)
+          out += fmt::format("{}{} ({})", out.empty() ? "" : ", ", surfaces_.slave_nodes[j],
+                             surfaces_.node_class[j] == 3   ? "point"
+                             : surfaces_.node_class[j] == 2 ? "line"
+                                                            : "surface");
+        return out;
+      };
+      if (m == 1) {
+        const double f = F(0, 0);
+        if (!(std::abs(f) > 1e-12 * std::max(g.D[nodes[0]], 1e-300)))
+          fail(
+              "contact interface '{}': cannot condense the multiplier of slave node {}: its own "
+              "contact force coefficient is {:.3e} (D_jj {:.3e}); use `solution: saddle_point`",
+              name_, node_list(), f, g.D[nodes[0]]);
+        for (auto& [i, w] : b[0]) w /= f;
+        W[nodes[0]] = std::move(b[0]);
+        return;
+      }
+      const Eigen::FullPivLU<Eigen::MatrixXd> lu(F);
+      if (!lu.isInvertible() || lu.rcond() < 1e-12)
+        fail(
+            "contact interface '{}': cannot condense the multipliers of slave nodes {}: their "
+            "rows of D form a singular block (reciprocal condition {:.3e}); use `solution: "
+            "saddle_point`",
+            name_, node_list(), lu.isInvertible() ? lu.rcond() : 0.0);
+      const Eigen::MatrixXd Finv = lu.inverse();
+      for (int a = 0; a < m; ++a) {
+        SparseVector w;
+        for (int l = 0; l < m; ++l)
+          if (Finv(a, l) != 0.0)
+            for (const auto& [i, v] : b[l]) w.push_back({i, Finv(a, l) * v});
+        merge(w);
+        W[nodes[a]] = std::move(w);
+      }
+    };
+    for (Index root = 0; root < ns; ++root) {
+      if (!in[root] || index[root] >= 0) continue;
+      call.push_back({root, 0});
+      index[root] = low[root] = counter++;
+      stack.push_back(root);
+      on_stack[root] = 1;
+      while (!call.empty()) {
+        auto& [v, p] = call.back();
+        const SparseVector& row = force_rows_[v];
+        if (p < row.size()) {
+          const Index k = row[p++].first;
+          if (k == v || !in[k]) continue;
+          if (index[k] < 0) {
+            index[k] = low[k] = counter++;
+            stack.push_back(k);
+            on_stack[k] = 1;
+            call.push_back({k, 0});
+          } else if (on_stack[k]) {
+            low[v] = std::min(low[v], index[k]);
+          }
+          continue;
+        }
+        const Index done = v;
+        call.pop_back();
+        if (!call.empty()) low[call.back().first] = std::min(low[call.back().first], low[done]);
+        if (low[done] != index[done]) continue;
+        block.clear();
+        Index k;
+        do {
+          k = stack.back();
+          stack.pop_back();
+          on_stack[k] = 0;
+          block.push_back(k);
+        } while (k != done);
+        solve_block(block);
+      }
+    }
+  }
+}
+
+void ContactInterface::condensation_general(RowOperator& out) const {
+  const Index ns = n_slave();
+  const ContactGeometry& g = geometry_;
+  const auto free = [&](Index i, int c) { return !((prescribed_[i] >> c) & 1u); };
+  const auto dof = [&](Index j, int c) { return 3 * surfaces_.slave_nodes[j] + c; };
+  const auto unknown = [&](Index j, int c) { return active_[j] && free(j, c); };
+  for (Index i = 0; i < ns; ++i) {
+    // Inactive slave rows (momentum, z_i = 0) keep the forces of the active multipliers:
+    // y_i + sum_j F_ij z_j = y_i - sum_j F_ij W_j y.
+    for (int c = 0; c < 3; ++c) {
+      if (!free(i, c) || active_[i]) continue;
+      for (const auto& [j, f] : force_rows_[i])
+        if (unknown(j, c))
+          for (const auto& [k, w] : weights_[c][j])
+            out.dL.emplace_back(dof(i, c), dof(k, c), -f * w);
+    }
+  }
+  for (Index j = 0; j < ns; ++j) {
+    if (!active_[j]) continue;
+    const double D = g.D[j];
+    const std::array<int, 3> slot = slots(j);
+    // Normal row: c_n (g + dg dd) = 0.
+    const Index rn = dof(j, slot[0]);
+    out.dL.emplace_back(rn, rn, -1.0);
+    for (std::size_t k = 0; k < g.dgap[j].dof.size(); ++k)
+      out.E.emplace_back(rn, g.dgap[j].dof[k], c_node_[j] * g.dgap[j].value[k]);
+    out.e.emplace_back(rn, c_node_[j] * g.gap[j]);
+    // Tangential rows, scaled by -D_jj: D t . W y - D z . dt dd = 0 (t . z_new + z . dt dd = 0).
+    for (int a = 1; a <= 2; ++a) {
+      const int c_slot = slot[a];
+      if (!free(j, c_slot)) continue;  // the solver prescribes this row
+      const Index r = dof(j, c_slot);
+      const Vec3& t = a == 1 ? g.frame[j].t1 : g.frame[j].t2;
+      out.dL.emplace_back(r, r, -1.0);
+      for (int c = 0; c < 3; ++c)
+        if (free(j, c) && t[c] != 0.0)
+          for (const auto& [k, w] : weights_[c][j]) out.dL.emplace_back(r, dof(k, c), D * t[c] * w);
+      for (const ContactGeometry::FrameDerivative& d : g.dframe[j]) {
+        const Mat3& dt = a == 1 ? d.dt1 : d.dt2;
+        const Eigen::RowVector3d zdt = z_[j].transpose() * dt;
+        for (int b = 0; b < 3; ++b)
+          if (zdt[b] != 0.0) out.E.emplace_back(r, 3 * d.node + b, -D * zdt[b]);
+      }
+    }
+    // Master rows: y_m - sum_j M_jm z_j = y_m + sum_j M_jm W_j y.
+    for (RowMatrix::InnerIterator it(g.M, j); it; ++it) {
+      const Index master = surfaces_.master_nodes[it.col()];
+      for (int c = 0; c < 3; ++c)
+        if (free(j, c))
+          for (const auto& [k, w] : weights_[c][j])
+            out.dL.emplace_back(3 * master + c, dof(k, c), it.value() * w);
+    }
+  }
+}
+
+void ContactInterface::recover_general(std::span<const double> y) {
+  const Index ns = n_slave();
+  for (Index j = 0; j < ns; ++j) {
+    z_[j].setZero();
+    if (!active_[j]) continue;
+    for (int c = 0; c < 3; ++c) {
+      if ((prescribed_[j] >> c) & 1u) continue;
+      double v = 0.0;
+      for (const auto& [k, w] : weights_[c][j]) v += w * y[3 * surfaces_.slave_nodes[k] + c];
+      z_[j][c] = -v;
+    }
+  }
 }
 
 void ContactInterface::condensation(RowOperator& out) const {
+  if (surfaces_.formulation == Formulation::point_line_surface) {
+    condensation_general(out);
+    return;
+  }
   const Index ns = n_slave();
   const ContactGeometry& g = geometry_;
   // T's rows (Ntilde_j = sum_i T_ji N_i): self, and alpha at the edges of a vertex.
@@ -365,6 +619,10 @@ void ContactInterface::condensation(RowOperator& out) const {
 }
 
 void ContactInterface::recover(std::span<const double> y) {
+  if (surfaces_.formulation == Formulation::point_line_surface) {
+    recover_general(y);
+    return;
+  }
   const Index ns = n_slave();
   std::vector<std::vector<std::pair<Index, double>>> T(ns);
   for (Index j = 0; j < ns; ++j) T[j].push_back({j, 1.0});

@@ -15,11 +15,18 @@
 //    the master rows receive (M_jl / D_jj) times that combination, the active slave rows are
 //    replaced by the gap and tangential conditions (RowOperator), and z is recovered after the
 //    solve (recover()). The system stays displacement-only.
+//    point_line_surface: the slave force of node i is sum_j F_ij z_j with F = D^N^T (surface
+//    rows reach the line and point nodes of their faces, line rows the vertices at the ends of
+//    their segments, crossing rows the other node of their slave segment; line rows of a partly
+//    covered segment are not diagonal), so z_A = -F_AA^-1 y_A is solved block by block
+//    (condense_rows()); inactive slave rows receive -F_iA F_AA^-1 y_A.
 //  * saddle point (any multiplier): z (3 per slave node) are unknowns (SaddleBlocks).
 // Slave dofs prescribed by Dirichlet conditions (symmetry planes) keep their rows; the nodal
 // normal's matching component is zeroed and that direction becomes a tangent, so z has no
 // component there.
+#include <array>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "mortise/contact/contact_geometry.h"
@@ -161,6 +168,20 @@ class ContactInterface {
   int n_added_ = 0, n_removed_ = 0, n_ignored_ = 0;
   ContactGeometry geometry_;
   std::vector<double> last_x_;  ///< coordinates of the last evaluation
+
+  /// Condensation of point, line and surface multipliers (point_line_surface, dual; see
+  /// condense_rows()): per slave node i, its contact force sum_j F_ij z_j as (j, F_ij), and per
+  /// component c and active slave node j with c free, z_j[c] = -sum (k, w) in W_[c][j] of
+  /// w y_k[c] (y = R^ + K^ dd at the slave dofs). Built by evaluate() for that formulation only.
+  using SparseVector = std::vector<std::pair<Index, double>>;
+  std::vector<SparseVector> force_rows_;
+  std::array<std::vector<SparseVector>, 3> weights_;
+  /// Builds force_rows_ and weights_ at the last evaluation: z_A = -F_AA^-1 y_A, solved block by
+  /// block (strongly connected components of F_AA, dependencies first). Throws mortise::Error
+  /// naming the nodes if a block is singular.
+  void condense_rows();
+  void condensation_general(RowOperator& out) const;
+  void recover_general(std::span<const double> y);
 
   /// Multiplier classes, feature segments and the modification masks of the formulation.
   void setup_formulation(const mesh::Mesh& mesh, const ContactSpec& spec);

@@ -804,17 +804,13 @@ InterfaceConfig parse_interface(const YamlNode& node, std::size_t index, const C
   if (kind == InterfaceKind::contact)
     if (auto f = map.get("formulation"))
       iface.contact.formulation = f->as_enum(contact::all_formulations, "contact formulation");
-  const bool plain_dual = iface.multiplier == mortar::MultiplierKind::dual &&
-                          iface.contact.formulation != contact::Formulation::point_line_surface;
-  iface.solution = plain_dual ? solver::ConstraintSolution::condensation
-                              : solver::ConstraintSolution::saddle_point;
+  // Dual multipliers are condensed by default, whatever the formulation (point, line and
+  // surface multipliers too: docs/contact.md).
+  iface.solution = iface.multiplier == mortar::MultiplierKind::dual
+                       ? solver::ConstraintSolution::condensation
+                       : solver::ConstraintSolution::saddle_point;
   if (auto s = map.get("solution")) {
     iface.solution = s->as_enum(solver::all_constraint_solutions, "solution");
-    if (iface.solution == solver::ConstraintSolution::condensation &&
-        iface.contact.formulation == contact::Formulation::point_line_surface)
-      s->error(
-          "formulation point_line_surface needs 'saddle_point' (the condensation of line and "
-          "point multipliers is not implemented yet)");
     if (iface.solution == solver::ConstraintSolution::condensation &&
         iface.multiplier == mortar::MultiplierKind::standard)
       s->error(
