@@ -4,10 +4,13 @@
 // non-matching patches of every face type, with dual and standard multipliers.
 #include "mortise/contact/feature_coupling.h"
 
+#include "mortise/contact/contact_interface.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
+#include <set>
 
 #include "../mortar/test_surfaces.h"
 #include "mortise/fem/quadrature.h"
@@ -129,6 +132,168 @@ struct Case {
 
 class FeatureCouplingCase : public ::testing::TestWithParam<Case> {};
 
+/// The condensation of point, line and surface multipliers (condense_multipliers, condensed_rows)
+/// against finite differences of the condensed residual, written out densely here: a synthetic
+/// structure residual y(x) = b + A (x - x0) + q (x - x0)^2 (per dof), the multipliers of the
+/// active set from their own slave rows, z_A = -F_AA^-1 y_A (F from contact_force(), per
+/// component, prescribed components excluded), then per row: master and inactive slave rows
+/// y + F z (the momentum balance, z eliminated), active normal rows c g, active tangential rows
+/// -D0 t . z (D0 frozen, as the operator scales them). The operator (I + dL)(A + K_c) + E at z(x0)
+/// must be its derivative. Returns the relative error; `off_diagonal` counts the F_AA entries
+/// between two line or point nodes (non-diagonal line rows, crossing rows).
+double condensation_error(const Patch& p, const std::vector<char>& active,
+                          const std::vector<unsigned char>& prescribed, Index& off_diagonal) {
+  const ContactSurfaces& s = p.surfaces;
+  const Index ns = s.n_slave(), n = static_cast<Index>(p.x.size());
+  const ContactGeometryOptions options = options_for(s);
+  const std::vector<Vec3> axes(ns, Vec3::UnitX());
+  const std::vector<char> none(ns, 0);
+  const std::vector<Vec3> no_z(ns, Vec3::Zero());
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> d(-1.0, 1.0);
+  Eigen::MatrixXd A(n, n);
+  for (Index i = 0; i < n; ++i)
+    for (Index k = 0; k < n; ++k) A(i, k) = 0.3 * d(rng) + (i == k ? 4.0 : 0.0);
+  Eigen::VectorXd b(n), q(n);
+  for (Index i = 0; i < n; ++i) {
+    b[i] = d(rng) + (i % 3 == 2 ? -2.0 : 0.0);
+    q[i] = 5.0 * d(rng);
+  }
+  const auto y_of = [&](const std::vector<double>& x) {
+    Eigen::VectorXd dx(n);
+    for (Index i = 0; i < n; ++i) dx[i] = x[i] - p.x[i];
+    return Eigen::VectorXd(b + A * dx + q.cwiseProduct(dx.cwiseProduct(dx)));
+  };
+  const auto free = [&](Index j, int c) { return !((prescribed[j] >> c) & 1u); };
+  // B (n x ns): the contact force per unit multiplier j (the same for every component).
+  const auto force_matrix = [&](const ContactGeometry& g) {
+    Eigen::MatrixXd B(n, ns);
+    std::vector<Vec3> z(ns, Vec3::Zero());
+    for (Index j = 0; j < ns; ++j) {
+      z[j] = Vec3(1.0, 0.0, 0.0);
+      const std::vector<double> f = contact_force(p, g, z);
+      for (Index m = 0; m < n / 3; ++m)
+        for (int c = 0; c < 3; ++c) B(3 * m + c, j) = f[3 * m];
+      z[j].setZero();
+    }
+    return B;
+  };
+  // z(x) = -F_UU^-1 y_U per component.
+  const auto multipliers = [&](const Eigen::MatrixXd& B, const Eigen::VectorXd& y) {
+    std::vector<Vec3> z(ns, Vec3::Zero());
+    for (int c = 0; c < 3; ++c) {
+      std::vector<Index> U;
+      for (Index j = 0; j < ns; ++j)
+        if (active[j] && free(j, c)) U.push_back(j);
+      Eigen::MatrixXd F(U.size(), U.size());
+      Eigen::VectorXd yu(U.size());
+      for (std::size_t a = 0; a < U.size(); ++a) {
+        yu[a] = y[3 * s.slave_nodes[U[a]] + c];
+        for (std::size_t l = 0; l < U.size(); ++l) F(a, l) = B(3 * s.slave_nodes[U[a]] + c, U[l]);
+      }
+      const Eigen::VectorXd zu = -F.fullPivLu().solve(yu);
+      for (std::size_t a = 0; a < U.size(); ++a) z[U[a]][c] = zu[a];
+    }
+    return z;
+  };
+  const ContactGeometry g0v = evaluate_contact(s, p.x, no_z, none, axes, options);
+  const std::vector<Vec3> z0 = multipliers(force_matrix(g0v), y_of(p.x));
+  const ContactGeometry g = evaluate_contact(s, p.x, z0, active, axes, options);
+  std::vector<double> c_node(ns);
+  for (Index j = 0; j < ns; ++j) c_node[j] = 7.0 * (s.node_class[j] == 3 ? 0.0625 : 1.0);
+  const MultiplierCondensation mc = condense_multipliers(s, g, active, prescribed, "test");
+  off_diagonal = 0;
+  for (Index i = 0; i < ns; ++i)
+    for (const auto& [j, f] : mc.force_rows[i])
+      off_diagonal += j != i && active[i] && s.node_class[i] >= 2 && s.node_class[j] >= 2;
+  // The production multipliers equal the dense ones.
+  {
+    const Eigen::VectorXd y0 = y_of(p.x);
+    double worst = 0.0, scale = 0.0;
+    for (Index j = 0; j < ns; ++j)
+      for (int c = 0; c < 3; ++c) {
+        if (!active[j] || !free(j, c)) continue;
+        double v = 0.0;
+        for (const auto& [k, w] : mc.weights[c][j]) v -= w * y0[3 * s.slave_nodes[k] + c];
+        worst = std::max(worst, std::abs(v - z0[j][c]));
+        scale = std::max(scale, std::abs(z0[j][c]));
+      }
+    EXPECT_LT(worst, 1e-12 * scale);
+  }
+  RowOperator op;
+  condensed_rows(s, g, mc, active, prescribed, c_node, z0, op);
+  Eigen::MatrixXd dL = Eigen::MatrixXd::Identity(n, n), E = Eigen::MatrixXd::Zero(n, n);
+  Eigen::MatrixXd Kc = Eigen::MatrixXd::Zero(n, n);
+  for (const Triplet& t : op.dL) dL(t.row(), t.col()) += t.value();
+  for (const Triplet& t : op.E) E(t.row(), t.col()) += t.value();
+  for (const Triplet& t : g.K_c) Kc(t.row(), t.col()) += t.value();
+  const Eigen::MatrixXd J = dL * (A + Kc) + E;
+  // Row kinds at x0 (fixed).
+  std::vector<int> kind(n, 0);  // 0 momentum, 1 normal, 2 t1, 3 t2, -1 prescribed
+  std::vector<Index> owner(n, -1);
+  for (Index j = 0; j < ns; ++j) {
+    const std::array<int, 3> slot = row_slots(g.normal[j], g.frame[j].t1, prescribed[j]);
+    for (int c = 0; c < 3; ++c) {
+      const Index r = 3 * s.slave_nodes[j] + c;
+      if (!free(j, c)) {
+        kind[r] = -1;
+        continue;
+      }
+      if (!active[j]) continue;
+      kind[r] = c == slot[0] ? 1 : c == slot[1] ? 2 : 3;
+      owner[r] = j;
+    }
+  }
+  const auto residual = [&](const std::vector<double>& x) {
+    const ContactGeometry gx = evaluate_contact(s, x, no_z, none, axes, options);
+    const Eigen::MatrixXd B = force_matrix(gx);
+    const Eigen::VectorXd y = y_of(x);
+    const std::vector<Vec3> z = multipliers(B, y);
+    Eigen::MatrixXd Z(ns, 3);
+    for (Index j = 0; j < ns; ++j) Z.row(j) = z[j].transpose();
+    Eigen::VectorXd r(n);
+    for (Index i = 0; i < n; ++i) {
+      const Index j = owner[i];
+      if (kind[i] == 1) {
+        r[i] = c_node[j] * gx.gap[j];
+      } else if (kind[i] >= 2) {
+        const Vec3& t = kind[i] == 2 ? gx.frame[j].t1 : gx.frame[j].t2;
+        r[i] = -g.D[j] * t.dot(z[j]);
+      } else {
+        r[i] = y[i] + B.row(i).dot(Z.col(i % 3));
+      }
+    }
+    return r;
+  };
+  Eigen::MatrixXd J_fd(n, n);
+  const double h = 1e-6;
+  for (Index k = 0; k < n; ++k) {
+    std::vector<double> xp = p.x, xm = p.x;
+    xp[k] += h;
+    xm[k] -= h;
+    J_fd.col(k) = (residual(xp) - residual(xm)) / (2 * h);
+  }
+  double error = 0.0, scale = 0.0;
+  for (Index i = 0; i < n; ++i) {
+    if (kind[i] < 0) continue;
+    error = std::max(error, (J.row(i) - J_fd.row(i)).cwiseAbs().maxCoeff());
+    scale = std::max(scale, J_fd.row(i).cwiseAbs().maxCoeff());
+  }
+  return error / scale;
+}
+
+/// Active: the covered rows (D above 30 % of the class's largest) but every fifth, to keep some
+/// covered inactive rows that receive the active multipliers' forces.
+std::vector<char> active_rows(const ContactSurfaces& s, const ContactGeometry& g) {
+  const Index ns = s.n_slave();
+  double largest[4] = {0, 0, 0, 0};
+  for (Index j = 0; j < ns; ++j)
+    largest[s.node_class[j]] = std::max(largest[s.node_class[j]], g.D[j]);
+  std::vector<char> active(ns, 0);
+  for (Index j = 0; j < ns; ++j) active[j] = g.D[j] > 0.3 * largest[s.node_class[j]] && j % 5 != 4;
+  return active;
+}
+
 // Flat parallel patches, the master covering the slave: line rows sum to the covered edge
 // length (sum_j D_jk over a segment = its length, M rows sum to D rows), point rows D = 1 and
 // M_jl = N_l (sum 1); every gap is the lift times the row's D; normals of line and point nodes
@@ -241,6 +406,38 @@ TEST_P(FeatureCouplingCase, LinearisationMatchesFiniteDifferences) {
   std::printf("%s on %s (%s): |dgap - fd| %.2e, |K_c - fd| %.2e, |dn - fd| %.2e\n",
               std::string(fem::name(c.slave)).c_str(), std::string(fem::name(c.master)).c_str(),
               std::string(name(c.formulation)).c_str(), gap_error, kc_error, dn_error);
+}
+
+// The condensed operator of point, line and surface multipliers (dual): distorted, partly
+// covered patches (line rows of partly covered segments are not diagonal), one node with a
+// prescribed component, some covered nodes inactive.
+TEST_P(FeatureCouplingCase, CondensedOperatorMatchesFiniteDifferences) {
+  const Case c = GetParam();
+  if (c.kind != mortar::MultiplierKind::dual || c.formulation != Formulation::point_line_surface)
+    GTEST_SKIP() << "condensation of point_line_surface with dual multipliers only";
+  Patch p = make_patch(c.slave, c.master, 3, 4, 0.2137, 0.013, 0.03, c.kind, c.formulation);
+  const ContactSurfaces& s = p.surfaces;
+  const Index ns = s.n_slave();
+  const std::vector<char> none(ns, 0);
+  const ContactGeometry g = evaluate_contact(s, p.x, std::vector<Vec3>(ns, Vec3::Zero()), none,
+                                             std::vector<Vec3>(ns, Vec3::UnitX()), options_for(s));
+  const std::vector<char> active = active_rows(s, g);
+  std::vector<unsigned char> prescribed(ns, 0);
+  for (Index j = 0; j < ns; ++j)
+    if (active[j] && s.node_class[j] == 2) {
+      prescribed[j] = 1;  // x prescribed at one active line node
+      break;
+    }
+  Index n_active = 0, off_diagonal = 0;
+  for (char a : active) n_active += a;
+  const double error = condensation_error(p, active, prescribed, off_diagonal);
+  EXPECT_LT(error, 1e-6);
+  EXPECT_GT(off_diagonal, 0);  // the non-diagonal line rows are exercised
+  std::printf(
+      "%s on %s: %ld of %ld active, %ld off-diagonal line/point entries of F_AA, "
+      "|J - fd| %.2e\n",
+      std::string(fem::name(c.slave)).c_str(), std::string(fem::name(c.master)).c_str(),
+      static_cast<long>(n_active), static_cast<long>(ns), static_cast<long>(off_diagonal), error);
 }
 
 constexpr auto dual = mortar::MultiplierKind::dual;
@@ -398,6 +595,32 @@ TEST_P(EdgeToEdge, LinearisationMatchesFiniteDifferences) {
       "ridges at %.0f degrees: %ld edge rows, |dgap - fd| %.2e, |K_c - fd| %.2e, "
       "|dn - fd| %.2e\n",
       GetParam(), static_cast<long>(rows), gap_error, kc_error, dn_error);
+}
+
+// The condensed operator with the crossing edge-to-edge rows (D_jk = N_k at the crossing: a row
+// that reaches the other node of its slave segment) and the line rows beside them.
+TEST_P(EdgeToEdge, CondensedOperatorMatchesFiniteDifferences) {
+  Patch p = make_ridges(GetParam(), 0.01, 0.02);
+  const ContactSurfaces& s = p.surfaces;
+  const Index ns = s.n_slave();
+  const std::vector<char> none(ns, 0);
+  const ContactGeometry g = evaluate_contact(s, p.x, std::vector<Vec3>(ns, Vec3::Zero()), none,
+                                             std::vector<Vec3>(ns, Vec3::UnitX()), options_for(s));
+  std::vector<char> active(ns, 0);
+  Index n_active = 0;
+  for (Index j = 0; j < ns; ++j) {
+    active[j] = s.node_class[j] >= 2 && g.D_feature.row(j).nonZeros() > 0 && g.D[j] > 1e-3;
+    n_active += active[j];
+  }
+  ASSERT_GE(n_active, 1);
+  Index off_diagonal = 0;
+  const double error =
+      condensation_error(p, active, std::vector<unsigned char>(ns, 0), off_diagonal);
+  EXPECT_LT(error, 1e-6);
+  std::printf(
+      "ridges at %.0f degrees: %ld active, %ld off-diagonal line/point entries of F_AA, "
+      "|J - fd| %.2e\n",
+      GetParam(), static_cast<long>(n_active), static_cast<long>(off_diagonal), error);
 }
 
 INSTANTIATE_TEST_SUITE_P(Angles, EdgeToEdge, ::testing::Values(60.0, 5.0),

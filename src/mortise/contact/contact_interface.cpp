@@ -181,20 +181,18 @@ std::array<Index, 4> ContactInterface::class_counts() const {
   return n;
 }
 
-std::array<int, 3> ContactInterface::slots(Index j) const {
+std::array<int, 3> row_slots(const Vec3& n, const Vec3& t1, unsigned char prescribed) {
   // Prescribed components keep their own rows (the solver imposes them); the normal row goes to
   // the free component most aligned with the normal, the tangents to the rest (t1 first).
-  const Vec3& n = geometry_.normal[j];
-  const Vec3& t1 = geometry_.frame[j].t1;
   std::array<int, 3> slot = {-1, -1, -1};
   int best = -1;
   for (int c = 0; c < 3; ++c)
-    if (!((prescribed_[j] >> c) & 1u) && (best < 0 || std::abs(n[c]) > std::abs(n[best]))) best = c;
+    if (!((prescribed >> c) & 1u) && (best < 0 || std::abs(n[c]) > std::abs(n[best]))) best = c;
   slot[0] = best;
   // t1: a prescribed component if any (t1 is that axis then), else the free one most aligned.
   int t1_slot = -1;
   for (int c = 0; c < 3; ++c)
-    if (c != best && ((prescribed_[j] >> c) & 1u)) {
+    if (c != best && ((prescribed >> c) & 1u)) {
       t1_slot = c;
       break;
     }
@@ -204,6 +202,10 @@ std::array<int, 3> ContactInterface::slots(Index j) const {
   slot[1] = t1_slot;
   slot[2] = 3 - best - t1_slot;
   return slot;
+}
+
+std::array<int, 3> ContactInterface::slots(Index j) const {
+  return row_slots(geometry_.normal[j], geometry_.frame[j].t1, prescribed_[j]);
 }
 
 void ContactInterface::evaluate(std::span<const double> u, std::span<const double> z_unknowns) {
@@ -299,7 +301,7 @@ void ContactInterface::evaluate(std::span<const double> u, std::span<const doubl
   last_x_ = std::move(x);
   if (solution_ == solver::ConstraintSolution::condensation &&
       surfaces_.formulation == Formulation::point_line_surface)
-    condense_rows();
+    condensed_ = condense_multipliers(surfaces_, geometry_, active_, prescribed_, name_);
 }
 
 namespace {
@@ -319,22 +321,26 @@ void merge(std::vector<std::pair<Index, double>>& v) {
 
 }  // namespace
 
-void ContactInterface::condense_rows() {
-  const Index ns = n_slave();
-  const ContactGeometry& g = geometry_;
+MultiplierCondensation condense_multipliers(const ContactSurfaces& s, const ContactGeometry& g,
+                                            std::span<const char> active,
+                                            std::span<const unsigned char> prescribed,
+                                            std::string_view name) {
+  using SparseVector = MultiplierCondensation::SparseVector;
+  MultiplierCondensation mc;
+  const Index ns = s.n_slave();
   // F = D^N^T as in saddle_blocks(): column j of F is the force of multiplier j on the slave
   // nodes. Off-diagonal D entries at round-off (1e-12 of the row's largest: the consistent dual
   // basis makes the surface rows biorthogonal, the 1D dual basis the line rows of a fully
   // covered straight segment) are dropped: they would chain whole surfaces into one block.
   std::vector<double> scale(ns, 1.0);
   std::vector<int> edge_of(ns, -1);
-  for (std::size_t e = 0; e < surfaces_.edges.size(); ++e) {
-    scale[surfaces_.edges[e].mid] = 1.0 / (1.0 - 2.0 * surfaces_.edges[e].alpha);
-    edge_of[surfaces_.edges[e].mid] = static_cast<int>(e);
+  for (std::size_t e = 0; e < s.edges.size(); ++e) {
+    scale[s.edges[e].mid] = 1.0 / (1.0 - 2.0 * s.edges[e].alpha);
+    edge_of[s.edges[e].mid] = static_cast<int>(e);
   }
-  force_rows_.assign(ns, {});
+  mc.force_rows.assign(ns, {});
   for (Index j = 0; j < ns; ++j) {
-    if (!active_[j]) continue;  // z_j = 0
+    if (!active[j]) continue;  // z_j = 0
     double largest = 0.0;
     for (RowMatrix::InnerIterator it(g.D_matrix, j); it; ++it)
       largest = std::max(largest, std::abs(it.value()));
@@ -344,21 +350,21 @@ void ContactInterface::condense_rows() {
     for (RowMatrix::InnerIterator it(g.D_matrix, j); it; ++it) {
       const Index i = it.col();
       if (i != j && std::abs(it.value()) <= tiny) continue;
-      force_rows_[i].push_back({j, it.value() * scale[i]});
+      mc.force_rows[i].push_back({j, it.value() * scale[i]});
       if (edge_of[i] >= 0) {
-        const mortar::EdgeTransformation& e = surfaces_.edges[edge_of[i]];
+        const mortar::EdgeTransformation& e = s.edges[edge_of[i]];
         const double c = -it.value() * e.alpha / (1.0 - 2.0 * e.alpha);
-        force_rows_[e.vertex[0]].push_back({j, c});
-        force_rows_[e.vertex[1]].push_back({j, c});
+        mc.force_rows[e.vertex[0]].push_back({j, c});
+        mc.force_rows[e.vertex[1]].push_back({j, c});
       }
     }
     for (RowMatrix::InnerIterator it(g.D_feature, j); it; ++it) {
       const Index k = it.col();
       if (k != j && std::abs(it.value()) <= tiny) continue;
-      force_rows_[k].push_back({j, it.value()});
+      mc.force_rows[k].push_back({j, it.value()});
     }
   }
-  for (SparseVector& row : force_rows_) merge(row);
+  for (SparseVector& row : mc.force_rows) merge(row);
 
   // Per component c: the unknowns z_j[c] of the active nodes with c free, from their own rows
   // y_j[c] + sum_k F_jk z_k[c] = 0. Row j depends on z_k (k != j, F_jk != 0): the strongly
@@ -366,17 +372,17 @@ void ContactInterface::condense_rows() {
   // dense solve (mostly 1 x 1: D is triangular across the classes surface -> line -> point).
   std::vector<char> in(ns);
   for (int c = 0; c < 3; ++c) {
-    for (Index j = 0; j < ns; ++j) in[j] = active_[j] && !((prescribed_[j] >> c) & 1u);
+    for (Index j = 0; j < ns; ++j) in[j] = active[j] && !((prescribed[j] >> c) & 1u);
     if (c > 0) {
       bool same = true;
       for (Index j = 0; j < ns && same; ++j)
-        same = (in[j] != 0) == (active_[j] && !((prescribed_[j] >> (c - 1)) & 1u));
+        same = (in[j] != 0) == (active[j] && !((prescribed[j] >> (c - 1)) & 1u));
       if (same) {
-        weights_[c] = weights_[c - 1];
+        mc.weights[c] = mc.weights[c - 1];
         continue;
       }
     }
-    std::vector<SparseVector>& W = weights_[c];
+    std::vector<SparseVector>& W = mc.weights[c];
     W.assign(ns, {});
     std::vector<Index> index(ns, -1), low(ns, 0), stack;
     std::vector<char> on_stack(ns, 0);
@@ -396,7 +402,7 @@ void ContactInterface::condense_rows() {
       for (int a = 0; a < m; ++a) {
         const Index j = nodes[a];
         b[a].push_back({j, 1.0});
-        for (const auto& [k, f] : force_rows_[j]) {
+        for (const auto& [k, f] : mc.force_rows[j]) {
           if (!in[k]) continue;
           const int l = local(k);
           if (l >= 0) {
@@ -410,10 +416,10 @@ void ContactInterface::condense_rows() {
       const auto node_list = [&] {
         std::string out;
         for (Index j : nodes)
-          out += fmt::format("{}{} ({})", out.empty() ? "" : ", ", surfaces_.slave_nodes[j],
-                             surfaces_.node_class[j] == 3   ? "point"
-                             : surfaces_.node_class[j] == 2 ? "line"
-                                                            : "surface");
+          out += fmt::format("{}{} ({})", out.empty() ? "" : ", ", s.slave_nodes[j],
+                             s.node_class[j] == 3   ? "point"
+                             : s.node_class[j] == 2 ? "line"
+                                                    : "surface");
         return out;
       };
       if (m == 1) {
@@ -422,7 +428,7 @@ void ContactInterface::condense_rows() {
           fail(
               "contact interface '{}': cannot condense the multiplier of slave node {}: its own "
               "contact force coefficient is {:.3e} (D_jj {:.3e}); use `solution: saddle_point`",
-              name_, node_list(), f, g.D[nodes[0]]);
+              name, node_list(), f, g.D[nodes[0]]);
         for (auto& [i, w] : b[0]) w /= f;
         W[nodes[0]] = std::move(b[0]);
         return;
@@ -433,7 +439,7 @@ void ContactInterface::condense_rows() {
             "contact interface '{}': cannot condense the multipliers of slave nodes {}: their "
             "rows of D form a singular block (reciprocal condition {:.3e}); use `solution: "
             "saddle_point`",
-            name_, node_list(), lu.isInvertible() ? lu.rcond() : 0.0);
+            name, node_list(), lu.isInvertible() ? lu.rcond() : 0.0);
       const Eigen::MatrixXd Finv = lu.inverse();
       for (int a = 0; a < m; ++a) {
         SparseVector w;
@@ -452,7 +458,7 @@ void ContactInterface::condense_rows() {
       on_stack[root] = 1;
       while (!call.empty()) {
         auto& [v, p] = call.back();
-        const SparseVector& row = force_rows_[v];
+        const SparseVector& row = mc.force_rows[v];
         if (p < row.size()) {
           const Index k = row[p++].first;
           if (k == v || !in[k]) continue;
@@ -482,35 +488,38 @@ void ContactInterface::condense_rows() {
       }
     }
   }
+  return mc;
 }
 
-void ContactInterface::condensation_general(RowOperator& out) const {
-  const Index ns = n_slave();
-  const ContactGeometry& g = geometry_;
-  const auto free = [&](Index i, int c) { return !((prescribed_[i] >> c) & 1u); };
-  const auto dof = [&](Index j, int c) { return 3 * surfaces_.slave_nodes[j] + c; };
-  const auto unknown = [&](Index j, int c) { return active_[j] && free(j, c); };
+void condensed_rows(const ContactSurfaces& s, const ContactGeometry& g,
+                    const MultiplierCondensation& mc, std::span<const char> active,
+                    std::span<const unsigned char> prescribed, std::span<const double> c_node,
+                    std::span<const Vec3> z, RowOperator& out) {
+  const Index ns = s.n_slave();
+  const auto free = [&](Index i, int c) { return !((prescribed[i] >> c) & 1u); };
+  const auto dof = [&](Index j, int c) { return 3 * s.slave_nodes[j] + c; };
+  const auto unknown = [&](Index j, int c) { return active[j] && free(j, c); };
   for (Index i = 0; i < ns; ++i) {
     // Inactive slave rows (momentum, z_i = 0) keep the forces of the active multipliers:
     // y_i + sum_j F_ij z_j = y_i - sum_j F_ij W_j y.
     for (int c = 0; c < 3; ++c) {
-      if (!free(i, c) || active_[i]) continue;
-      for (const auto& [j, f] : force_rows_[i])
+      if (!free(i, c) || active[i]) continue;
+      for (const auto& [j, f] : mc.force_rows[i])
         if (unknown(j, c))
-          for (const auto& [k, w] : weights_[c][j])
+          for (const auto& [k, w] : mc.weights[c][j])
             out.dL.emplace_back(dof(i, c), dof(k, c), -f * w);
     }
   }
   for (Index j = 0; j < ns; ++j) {
-    if (!active_[j]) continue;
+    if (!active[j]) continue;
     const double D = g.D[j];
-    const std::array<int, 3> slot = slots(j);
+    const std::array<int, 3> slot = row_slots(g.normal[j], g.frame[j].t1, prescribed[j]);
     // Normal row: c_n (g + dg dd) = 0.
     const Index rn = dof(j, slot[0]);
     out.dL.emplace_back(rn, rn, -1.0);
     for (std::size_t k = 0; k < g.dgap[j].dof.size(); ++k)
-      out.E.emplace_back(rn, g.dgap[j].dof[k], c_node_[j] * g.dgap[j].value[k]);
-    out.e.emplace_back(rn, c_node_[j] * g.gap[j]);
+      out.E.emplace_back(rn, g.dgap[j].dof[k], c_node[j] * g.dgap[j].value[k]);
+    out.e.emplace_back(rn, c_node[j] * g.gap[j]);
     // Tangential rows, scaled by -D_jj: D t . W y - D z . dt dd = 0 (t . z_new + z . dt dd = 0).
     for (int a = 1; a <= 2; ++a) {
       const int c_slot = slot[a];
@@ -520,20 +529,21 @@ void ContactInterface::condensation_general(RowOperator& out) const {
       out.dL.emplace_back(r, r, -1.0);
       for (int c = 0; c < 3; ++c)
         if (free(j, c) && t[c] != 0.0)
-          for (const auto& [k, w] : weights_[c][j]) out.dL.emplace_back(r, dof(k, c), D * t[c] * w);
+          for (const auto& [k, w] : mc.weights[c][j])
+            out.dL.emplace_back(r, dof(k, c), D * t[c] * w);
       for (const ContactGeometry::FrameDerivative& d : g.dframe[j]) {
         const Mat3& dt = a == 1 ? d.dt1 : d.dt2;
-        const Eigen::RowVector3d zdt = z_[j].transpose() * dt;
+        const Eigen::RowVector3d zdt = z[j].transpose() * dt;
         for (int b = 0; b < 3; ++b)
           if (zdt[b] != 0.0) out.E.emplace_back(r, 3 * d.node + b, -D * zdt[b]);
       }
     }
     // Master rows: y_m - sum_j M_jm z_j = y_m + sum_j M_jm W_j y.
     for (RowMatrix::InnerIterator it(g.M, j); it; ++it) {
-      const Index master = surfaces_.master_nodes[it.col()];
+      const Index master = s.master_nodes[it.col()];
       for (int c = 0; c < 3; ++c)
         if (free(j, c))
-          for (const auto& [k, w] : weights_[c][j])
+          for (const auto& [k, w] : mc.weights[c][j])
             out.dL.emplace_back(3 * master + c, dof(k, c), it.value() * w);
     }
   }
@@ -547,7 +557,8 @@ void ContactInterface::recover_general(std::span<const double> y) {
     for (int c = 0; c < 3; ++c) {
       if ((prescribed_[j] >> c) & 1u) continue;
       double v = 0.0;
-      for (const auto& [k, w] : weights_[c][j]) v += w * y[3 * surfaces_.slave_nodes[k] + c];
+      for (const auto& [k, w] : condensed_.weights[c][j])
+        v += w * y[3 * surfaces_.slave_nodes[k] + c];
       z_[j][c] = -v;
     }
   }
@@ -555,7 +566,7 @@ void ContactInterface::recover_general(std::span<const double> y) {
 
 void ContactInterface::condensation(RowOperator& out) const {
   if (surfaces_.formulation == Formulation::point_line_surface) {
-    condensation_general(out);
+    condensed_rows(surfaces_, geometry_, condensed_, active_, prescribed_, c_node_, z_, out);
     return;
   }
   const Index ns = n_slave();

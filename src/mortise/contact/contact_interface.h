@@ -19,13 +19,14 @@
 //    rows reach the line and point nodes of their faces, line rows the vertices at the ends of
 //    their segments, crossing rows the other node of their slave segment; line rows of a partly
 //    covered segment are not diagonal), so z_A = -F_AA^-1 y_A is solved block by block
-//    (condense_rows()); inactive slave rows receive -F_iA F_AA^-1 y_A.
+//    (condense_multipliers()); inactive slave rows receive -F_iA F_AA^-1 y_A.
 //  * saddle point (any multiplier): z (3 per slave node) are unknowns (SaddleBlocks).
 // Slave dofs prescribed by Dirichlet conditions (symmetry planes) keep their rows; the nodal
 // normal's matching component is zeroed and that direction becomes a tangent, so z has no
 // component there.
 #include <array>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -66,6 +67,43 @@ struct SaddleBlocks {
   std::vector<std::pair<Index, double>> r_u;  ///< B^T z added to the displacement residual
   std::vector<double> r_z;                    ///< constraint residual, 3 per slave node
 };
+
+/// Condensation of point, line and surface multipliers (point_line_surface with dual multipliers,
+/// docs/contact.md). The contact force on slave node i is sum_j F_ij z_j with F = D^N^T: surface
+/// rows reach the line and point nodes of their faces, line rows the vertices at the ends of
+/// their segments, a crossing edge-to-edge row the other nodes of its slave segment, and the line
+/// rows of a partly covered segment are not diagonal. The multipliers of the active set A follow
+/// from their own slave rows, z_A = -F_AA^-1 y_A (y = R^ + K^ dd, per component).
+struct MultiplierCondensation {
+  using SparseVector = std::vector<std::pair<Index, double>>;
+  /// Per slave node i: (j, F_ij) over the active j; off-diagonal D entries at round-off (1e-12 of
+  /// the row's largest) are dropped.
+  std::vector<SparseVector> force_rows;
+  /// Per component c, per active slave node j with c free: z_j[c] = -sum (k, w) of w y_k[c].
+  std::array<std::vector<SparseVector>, 3> weights;
+};
+
+/// Builds F and W = F_AA^-1 per component (components prescribed at a node: z has none there),
+/// block by block: the strongly connected components of F_AA, dependencies first (mostly 1 x 1,
+/// D is triangular across the classes surface -> line -> point). Throws mortise::Error naming
+/// interface `name` and the nodes if a block is singular.
+MultiplierCondensation condense_multipliers(const ContactSurfaces& s, const ContactGeometry& g,
+                                            std::span<const char> active,
+                                            std::span<const unsigned char> prescribed,
+                                            std::string_view name);
+
+/// Slot order (normal, t1, t2) of a slave node's three rows: prescribed components keep their
+/// rows; the normal row goes to the free component most aligned with n, t1 to a prescribed one
+/// if any, else the free one most aligned with t1.
+std::array<int, 3> row_slots(const Vec3& n, const Vec3& t1, unsigned char prescribed);
+
+/// The row operator of the condensation with `mc` (see RowOperator): active normal rows
+/// c (g + dg dd) = 0, tangential rows D t . W y - D z . dt dd = 0, master rows + M W y, inactive
+/// slave rows - F_iA W y.
+void condensed_rows(const ContactSurfaces& s, const ContactGeometry& g,
+                    const MultiplierCondensation& mc, std::span<const char> active,
+                    std::span<const unsigned char> prescribed, std::span<const double> c_node,
+                    std::span<const Vec3> z, RowOperator& out);
 
 /// What the interface looks like at a state (for output and summary.json).
 struct ContactState {
@@ -169,18 +207,8 @@ class ContactInterface {
   ContactGeometry geometry_;
   std::vector<double> last_x_;  ///< coordinates of the last evaluation
 
-  /// Condensation of point, line and surface multipliers (point_line_surface, dual; see
-  /// condense_rows()): per slave node i, its contact force sum_j F_ij z_j as (j, F_ij), and per
-  /// component c and active slave node j with c free, z_j[c] = -sum (k, w) in W_[c][j] of
-  /// w y_k[c] (y = R^ + K^ dd at the slave dofs). Built by evaluate() for that formulation only.
-  using SparseVector = std::vector<std::pair<Index, double>>;
-  std::vector<SparseVector> force_rows_;
-  std::array<std::vector<SparseVector>, 3> weights_;
-  /// Builds force_rows_ and weights_ at the last evaluation: z_A = -F_AA^-1 y_A, solved block by
-  /// block (strongly connected components of F_AA, dependencies first). Throws mortise::Error
-  /// naming the nodes if a block is singular.
-  void condense_rows();
-  void condensation_general(RowOperator& out) const;
+  /// Condensation of point_line_surface (dual): built by evaluate() for that formulation.
+  MultiplierCondensation condensed_;
   void recover_general(std::span<const double> y);
 
   /// Multiplier classes, feature segments and the modification masks of the formulation.
