@@ -160,6 +160,7 @@ def main(argv):
         if n == 0:
             sys.exit(f"{source}: no `type: contact` interface")
         variant = args[1].rstrip("/") + ".yaml"
+        os.makedirs(os.path.dirname(os.path.abspath(variant)), exist_ok=True)
         with open(variant, "w") as f:
             f.write(variant_text)
         for inp, out in ((source, args[0]), (variant, args[1])):

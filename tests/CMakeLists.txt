@@ -79,6 +79,20 @@ if(Python3_Interpreter_FOUND)
       ${PROJECT_BINARY_DIR}/bin/mortise ${PROJECT_BINARY_DIR}/edge_to_edge_parallel)
   set_tests_properties(EdgeToEdgeParallel.ConstantLineLoad PROPERTIES TIMEOUT 300)
 
+  # Point, line and surface multipliers condensed (the default, dual) and as a saddle point: the
+  # same active sets, multipliers, line loads, point forces and displacements to 1e-10 relative
+  # (scripts/compare_contact_runs.py runs the input both ways).
+  foreach(case contact_patch/contact_patch_hex8_pls edge_contact/edge_contact
+      edge_to_edge_crossed/edge_to_edge_crossed edge_to_edge_parallel/edge_to_edge_parallel)
+    get_filename_component(case_name ${case} NAME)
+    add_test(NAME ContactCondensation.SameAsSaddlePoint_${case_name}
+      COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/compare_contact_runs.py
+        --run ${PROJECT_BINARY_DIR}/bin/mortise ${PROJECT_SOURCE_DIR}/examples/${case}.yaml
+        ${PROJECT_BINARY_DIR}/condensation/${case_name}
+        ${PROJECT_BINARY_DIR}/condensation/${case_name}_saddle_point)
+    set_tests_properties(ContactCondensation.SameAsSaddlePoint_${case_name} PROPERTIES TIMEOUT 600)
+  endforeach()
+
   # Mutation fuzzing of the readers through the program (scripts/fuzz.py, docs/reliability.md):
   # a fixed seed, about 300 mutated YAML, Gmsh 4.1/2.2 and Exodus inputs and the regression
   # corpus tests/data/fuzz_regressions; fails on a crash, a hang or an undocumented exit code.

@@ -9,7 +9,8 @@
 # the slave face carry point multipliers, its rim line multipliers, the inner nodes surface
 # multipliers whose shape functions are modified next to the rim. The surface multipliers carry
 # the whole pressure; line and point multipliers stay ~0 with zero gap (the limit case), and the
-# post-processed traction is 1 at every slave node, rim and corners included.
+# post-processed traction is 1 at every slave node, rim and corners included. The multipliers
+# are condensed (dual, the default); contact_patch_hex8_pls_saddle.yaml solves the saddle point.
 title: "Contact patch test (hex8), point, line and surface multipliers"
 mesh:
   - name: lower

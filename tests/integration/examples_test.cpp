@@ -135,7 +135,7 @@ INSTANTIATE_TEST_SUITE_P(
                       "contact_patch/contact_patch_hex20", "contact_patch/contact_patch_hex27",
                       "contact_patch/contact_patch_tet4", "contact_patch/contact_patch_tet10",
                       "contact_patch/contact_patch_mixed", "contact_patch/contact_patch_hex8_pls",
-                      "hertz", "ironing"),
+                      "contact_patch/contact_patch_hex8_pls_saddle", "hertz", "ironing"),
     [](const ::testing::TestParamInfo<const char*>& test_info) {
       std::string n = test_info.param;
       for (char& c : n)
