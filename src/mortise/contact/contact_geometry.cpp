@@ -191,6 +191,8 @@ ContactGeometry evaluate_contact(const ContactSurfaces& surfaces,
   std::vector<int> master_counts;
   std::vector<mortar::MortarPoint<mortar::AD>> ad_points(
       mortar::max_points(options.points.segment));
+  std::vector<mortar::MortarPoint<mortar::AD24>> fixed_points(
+      mortar::max_points(options.points.segment));
   mortar::FaceMatrices fm;
   std::array<Vec3, fem::max_face_nodes> face_normals;
   std::array<mortar::Vec3T<mortar::AD>, fem::max_face_nodes> ad_normals;
@@ -242,6 +244,22 @@ ContactGeometry evaluate_contact(const ContactSurfaces& surfaces,
       for (std::size_t p = 0; p < pairs.size(); ++p) {
         const mortar::FaceNodes& mf = surfaces.master_faces[pairs[p].master_face];
         const mortar::Face<double> master = mortar::gather_face(mf, coordinates);
+        master_counts[p] = mf.n_nodes();
+        if (fem::order(sf.type) == 1 && fem::order(mf.type) == 1) {
+          // Linear faces: fixed-size derivatives over the coordinates only; the normals enter
+          // by hand in pair_integrals_linear.
+          const mortar::Face<mortar::AD24> s_fx =
+              mortar::seed_face_fixed<mortar::linear_pair_derivatives>(slave, 0);
+          const mortar::Face<mortar::AD24> m_fx =
+              mortar::seed_face_fixed<mortar::linear_pair_derivatives>(master, 3 * n);
+          const int n_points =
+              mortar::integrate_pair(s_fx, m_fx, options.points.segment, std::span(fixed_points));
+          mortar::pair_integrals_linear(
+              s_fx, m_fx, surfaces.kind,
+              std::span<const mortar::MortarPoint<mortar::AD24>>(fixed_points.data(), n_points),
+              std::span<const Vec3>(face_normals.data(), n), linearized[p]);
+          continue;
+        }
         const int n_d = 3 * (2 * n + mf.n_nodes());
         const mortar::Face<mortar::AD> s_ad = mortar::seed_face(slave, 0, n_d);
         const mortar::Face<mortar::AD> m_ad = mortar::seed_face(master, 3 * n, n_d);
@@ -253,7 +271,6 @@ ContactGeometry evaluate_contact(const ContactSurfaces& surfaces,
             s_ad, m_ad, surfaces.kind,
             std::span<const mortar::MortarPoint<mortar::AD>>(ad_points.data(), n_points),
             std::span<const mortar::Vec3T<mortar::AD>>(ad_normals.data(), n), linearized[p]);
-        master_counts[p] = mf.n_nodes();
       }
       mortar::face_matrices(sf.type, linearized, master_counts, removed, area, face_options, fm);
     }

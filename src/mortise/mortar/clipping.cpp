@@ -111,5 +111,6 @@ ClipStatus clip_polygons(const Polygon2<T>& clip, const Polygon2<T>& subject, do
 
 MORTISE_INSTANTIATE_CLIPPING(double)
 MORTISE_INSTANTIATE_CLIPPING(AD)
+MORTISE_INSTANTIATE_CLIPPING(AD24)
 
 }  // namespace mortise::mortar

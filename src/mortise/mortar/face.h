@@ -62,6 +62,16 @@ Vec3 vec_values(const Vec3T<T>& v) {
 /// n_derivatives (see ad.h for the slave-then-master convention).
 Face<AD> seed_face(const Face<double>& f, int offset, int n_derivatives);
 
+/// The same with fixed-size derivatives (offset + 3 n_nodes <= N).
+template <int N>
+Face<FixedAD<N>> seed_face_fixed(const Face<double>& f, int offset) {
+  Face<FixedAD<N>> out;
+  out.type = f.type;
+  for (int i = 0; i < f.n_nodes(); ++i)
+    for (int c = 0; c < 3; ++c) out.x[i][c] = fixed_ad_variable<N>(f.x[i][c], offset + 3 * i + c);
+  return out;
+}
+
 /// Position x(xi) on the face.
 template <typename T>
 Vec3T<T> face_point(const Face<T>& f, const T* xi) {

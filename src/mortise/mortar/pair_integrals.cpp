@@ -53,6 +53,123 @@ void pair_integrals(const Face<T>& slave, const Face<T>& master, MultiplierKind 
   }
 }
 
+void pair_integrals_linear(const Face<AD24>& slave, const Face<AD24>& master, MultiplierKind kind,
+                           std::span<const MortarPoint<AD24>> points, std::span<const Vec3> normals,
+                           PairIntegrals<AD>& out) {
+  using Der = Eigen::Matrix<double, linear_pair_derivatives, 1>;
+  const int ns = slave.n_nodes(), nm = master.n_nodes();
+  MORTISE_ASSERT(fem::order(slave.type) == 1 && fem::order(master.type) == 1 &&
+                     !uses_transformation(kind, slave.type),
+                 "pair_integrals_linear: linear faces only");
+  static_cast<void>(kind);
+  const bool with_gap = !normals.empty();
+  MORTISE_ASSERT(!with_gap || static_cast<int>(normals.size()) == ns, "one normal per slave node");
+  const int n_coordinates = 3 * (ns + nm);
+  const int n_d = n_coordinates + 3 * ns;
+  double xs_nodes[4][3], xm_nodes[4][3];
+  for (int k = 0; k < ns; ++k)
+    for (int c = 0; c < 3; ++c) xs_nodes[k][c] = slave.x[k][c].value();
+  for (int l = 0; l < nm; ++l)
+    for (int c = 0; c < 3; ++c) xm_nodes[l][c] = master.x[l][c].value();
+  double Qv[4][4] = {}, Rv[4][4] = {}, Sv[4] = {};
+  double Sn[4][12] = {};  // dS_j / d(normal k, component c) at 3 k + c
+  Der Qd[4][4], Rd[4][4], Sd[4];
+  for (int j = 0; j < ns; ++j) {
+    Sd[j].setZero();
+    for (int k = 0; k < ns; ++k) Qd[j][k].setZero();
+    for (int l = 0; l < nm; ++l) Rd[j][l].setZero();
+  }
+  double N[4], dN[8], Nm[4], dNm[8];
+  Der Nd[4], Nmd[4], ad[4];
+  double av[4];
+  for (const MortarPoint<AD24>& p : points) {
+    const double s[2] = {p.xi_slave[0].value(), p.xi_slave[1].value()};
+    const double m[2] = {p.xi_master[0].value(), p.xi_master[1].value()};
+    fem::shape_values(slave.type, s, N);
+    fem::shape_gradients(slave.type, s, dN);
+    fem::shape_values(master.type, m, Nm);
+    fem::shape_gradients(master.type, m, dNm);
+    const Der& ds0 = p.xi_slave[0].derivatives();
+    const Der& ds1 = p.xi_slave[1].derivatives();
+    const Der& dm0 = p.xi_master[0].derivatives();
+    const Der& dm1 = p.xi_master[1].derivatives();
+    const double w = p.weight.value();
+    const Der& dw = p.weight.derivatives();
+    for (int k = 0; k < ns; ++k) Nd[k] = dN[2 * k] * ds0 + dN[2 * k + 1] * ds1;
+    for (int l = 0; l < nm; ++l) Nmd[l] = dNm[2 * l] * dm0 + dNm[2 * l + 1] * dm1;
+    for (int j = 0; j < ns; ++j) {
+      av[j] = w * N[j];
+      ad[j] = N[j] * dw + w * Nd[j];
+    }
+    for (int j = 0; j < ns; ++j) {
+      for (int k = j; k < ns; ++k) {
+        Qv[j][k] += av[j] * N[k];
+        Qd[j][k] += N[k] * ad[j] + av[j] * Nd[k];
+      }
+      for (int l = 0; l < nm; ++l) {
+        Rv[j][l] += av[j] * Nm[l];
+        Rd[j][l] += Nm[l] * ad[j] + av[j] * Nmd[l];
+      }
+    }
+    if (!with_gap) continue;
+    // n = sum N_k n_k (normals fixed here), x_s, x_m and their coordinate derivatives.
+    Vec3 n = Vec3::Zero(), d = Vec3::Zero();
+    Der dn[3], dd[3];
+    for (int c = 0; c < 3; ++c) {
+      dn[c].setZero();
+      dd[c].setZero();
+    }
+    for (int k = 0; k < ns; ++k)
+      for (int c = 0; c < 3; ++c) {
+        n[c] += N[k] * normals[k][c];
+        dn[c] += normals[k][c] * Nd[k];
+        d[c] -= N[k] * xs_nodes[k][c];
+        dd[c] -= xs_nodes[k][c] * Nd[k];
+        dd[c][3 * k + c] -= N[k];
+      }
+    for (int l = 0; l < nm; ++l)
+      for (int c = 0; c < 3; ++c) {
+        d[c] += Nm[l] * xm_nodes[l][c];
+        dd[c] += xm_nodes[l][c] * Nmd[l];
+        dd[c][3 * ns + 3 * l + c] += Nm[l];
+      }
+    const double length = std::sqrt(n.dot(n));
+    const double gap = d.dot(n) / length;
+    // dg = (n . dd + d . dn) / L - g (n . dn) / L^2
+    const Der dgap =
+        (n[0] * dd[0] + n[1] * dd[1] + n[2] * dd[2] + d[0] * dn[0] + d[1] * dn[1] + d[2] * dn[2]) /
+            length -
+        (gap / (length * length)) * (n[0] * dn[0] + n[1] * dn[1] + n[2] * dn[2]);
+    double g_normal[3];  // dg/dn_k = N_k (d / L - g n / L^2)
+    for (int c = 0; c < 3; ++c) g_normal[c] = d[c] / length - gap * n[c] / (length * length);
+    for (int j = 0; j < ns; ++j) {
+      Sv[j] += av[j] * gap;
+      Sd[j] += gap * ad[j] + av[j] * dgap;
+      for (int k = 0; k < ns; ++k)
+        for (int c = 0; c < 3; ++c) Sn[j][3 * k + c] += av[j] * N[k] * g_normal[c];
+    }
+  }
+  // Into the pair layout (dynamic AD).
+  const auto put = [&](double value, const Der& coordinates, const double* normal_part, AD& x) {
+    x.value() = value;
+    x.derivatives().setZero(n_d);
+    x.derivatives().head(n_coordinates) = coordinates.head(n_coordinates);
+    if (normal_part != nullptr)
+      for (int i = 0; i < 3 * ns; ++i) x.derivatives()[n_coordinates + i] = normal_part[i];
+  };
+  out.Q.resize(ns, ns);
+  out.R.resize(ns, nm);
+  out.S.resize(with_gap ? ns : 0);
+  for (int j = 0; j < ns; ++j) {
+    for (int k = j; k < ns; ++k) {
+      put(Qv[j][k], Qd[j][k], nullptr, out.Q(j, k));
+      if (k != j) out.Q(k, j) = out.Q(j, k);
+    }
+    for (int l = 0; l < nm; ++l) put(Rv[j][l], Rd[j][l], nullptr, out.R(j, l));
+    if (with_gap) put(Sv[j], Sd[j], Sn[j], out.S(j));
+  }
+}
+
 void seed_normals(std::span<const Vec3> normals, int offset, int n_derivatives,
                   std::span<Vec3T<AD>> out) {
   MORTISE_ASSERT(out.size() >= normals.size(), "seed_normals: output too small");

@@ -40,6 +40,16 @@ void pair_integrals(const Face<T>& slave, const Face<T>& master, MultiplierKind 
                     std::span<const MortarPoint<T>> points, std::span<const Vec3T<T>> normals,
                     PairIntegrals<T>& out);
 
+/// The same for a pair of linear faces (tri3, quad4) from points with fixed-size derivatives
+/// with respect to the coordinates only (AD24, integrate_pair on seed_face_fixed faces) and
+/// double normals: the chain rule through the shape functions is written out, and the normal
+/// derivatives are added by hand. `out` has the pair layout of the AD version (slave
+/// coordinates, master coordinates, slave normals: 3 (2 n_s + n_m) derivatives), so it is
+/// interchangeable with pair_integrals on seeded AD faces and normals (equal to round-off).
+void pair_integrals_linear(const Face<AD24>& slave, const Face<AD24>& master, MultiplierKind kind,
+                           std::span<const MortarPoint<AD24>> points, std::span<const Vec3> normals,
+                           PairIntegrals<AD>& out);
+
 /// AD normals: normal i component c is variable offset + 3 i + c of n_derivatives.
 void seed_normals(std::span<const Vec3> normals, int offset, int n_derivatives,
                   std::span<Vec3T<AD>> out);

@@ -191,5 +191,6 @@ ProjectionStatus closest_point(const Face<T>& face, const Vec3T<T>& point, T* xi
 
 MORTISE_INSTANTIATE_PROJECTION(double)
 MORTISE_INSTANTIATE_PROJECTION(AD)
+MORTISE_INSTANTIATE_PROJECTION(AD24)
 
 }  // namespace mortise::mortar

@@ -275,5 +275,6 @@ double overlap_area(const Face<double>& slave, const Face<double>& master,
 
 MORTISE_INSTANTIATE_SEGMENT(double)
 MORTISE_INSTANTIATE_SEGMENT(AD)
+MORTISE_INSTANTIATE_SEGMENT(AD24)
 
 }  // namespace mortise::mortar
