@@ -9,7 +9,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
+#include <string>
+
+#include <omp.h>
 
 #include "mortise/base/error.h"
 #include "mortise/fem/reference_cell.h"
@@ -82,6 +86,49 @@ double face_area(const mortar::Face<double>& f) {
     area += rule.weights[q] * mortar::face_jacobian<double>(f.type, x, rule.points.data() + 2 * q);
   return area;
 }
+
+/// One thread's share of the face loop, in face order.
+struct FaceLoopOutput {
+  struct GapEntry {
+    Index row;  ///< local slave node
+    Index dof;
+    double value;
+  };
+  std::vector<Triplet> td, tm, K_c;
+  std::vector<std::pair<Index, double>> gap;  ///< (local slave node, weighted gap share)
+  std::vector<GapEntry> dgap;
+  Index linearized_faces = 0;
+};
+
+/// One thread's buffers of the face loop, reused from face to face.
+struct FaceLoopScratch {
+  std::vector<mortar::PairIntegrals<double>> values;
+  std::vector<mortar::PairIntegrals<mortar::AD>> linearized;
+  std::vector<int> master_counts;
+  std::vector<mortar::MortarPoint<mortar::AD>> ad_points;
+  std::vector<mortar::MortarPoint<mortar::AD24>> fixed_points;
+  mortar::FaceMatrices fm;
+  std::array<Vec3, fem::max_face_nodes> face_normals;
+  std::array<mortar::Vec3T<mortar::AD>, fem::max_face_nodes> ad_normals;
+  std::vector<mortar::PairPoints> kept;
+  std::vector<Index> variable_dof;
+};
+
+/// The error of the first failing face (lowest index) of a parallel loop.
+struct FirstFaceError {
+  Index item = std::numeric_limits<Index>::max();
+  std::string message;
+  void record(Index i, const char* what) {
+#pragma omp critical(mortise_contact_first_error)
+    if (i < item) {
+      item = i;
+      message = what;
+    }
+  }
+  void rethrow() const {
+    if (!message.empty()) throw Error(message);
+  }
+};
 
 }  // namespace
 
@@ -186,16 +233,6 @@ ContactGeometry evaluate_contact(const ContactSurfaces& surfaces,
   face_options.kind = surfaces.kind;
   face_options.sliver_fraction = options.sliver_fraction;
   std::vector<Triplet> td, tm;
-  std::vector<mortar::PairIntegrals<double>> values;
-  std::vector<mortar::PairIntegrals<mortar::AD>> linearized;
-  std::vector<int> master_counts;
-  std::vector<mortar::MortarPoint<mortar::AD>> ad_points(
-      mortar::max_points(options.points.segment));
-  std::vector<mortar::MortarPoint<mortar::AD24>> fixed_points(
-      mortar::max_points(options.points.segment));
-  mortar::FaceMatrices fm;
-  std::array<Vec3, fem::max_face_nodes> face_normals;
-  std::array<mortar::Vec3T<mortar::AD>, fem::max_face_nodes> ad_normals;
   const bool surface_part = surfaces.formulation != Formulation::node_to_segment;
   // Edge-to-edge contact over a ridge: the slave faces beside the edge are not integrated against
   // the master faces across the ridge (feature_coupling.h, across_ridge_pairs).
@@ -203,152 +240,212 @@ ContactGeometry evaluate_contact(const ContactSurfaces& surfaces,
       surfaces.formulation == Formulation::point_line_surface
           ? across_ridge_pairs(surfaces, coordinates, options.points.search.gap)
           : std::vector<std::pair<Index, Index>>{};
-  std::vector<mortar::PairPoints> kept;
-  for (std::size_t f = 0; f < surfaces.slave_faces.size() && surface_part; ++f) {
-    std::span<const mortar::PairPoints> pairs = points.face_pairs(static_cast<Index>(f));
-    const auto first = std::lower_bound(across.begin(), across.end(),
-                                        std::pair<Index, Index>{static_cast<Index>(f), -1});
-    if (first != across.end() && first->first == static_cast<Index>(f)) {
-      kept.clear();
-      for (const mortar::PairPoints& pp : pairs)
-        if (!std::binary_search(across.begin(), across.end(),
-                                std::pair<Index, Index>{static_cast<Index>(f), pp.master_face}))
-          kept.push_back(pp);
-      pairs = kept;
-    }
-    if (pairs.empty()) continue;
-    const mortar::NodeMask removed = surfaces.face_removed.empty() ? 0u : surfaces.face_removed[f];
-    const mortar::FaceNodes& sf = surfaces.slave_faces[f];
-    const int n = sf.n_nodes();
-    Index local[fem::max_face_nodes];
-    bool needs_derivatives = false;
-    for (int i = 0; i < n; ++i) {
-      local[i] = surfaces.slave_local(sf.nodes[i]);
-      face_normals[i] = g.normal[local[i]];
-      needs_derivatives = needs_derivatives || linearize[local[i]] || z[local[i]].squaredNorm() > 0;
-    }
-    const mortar::Face<double> slave = mortar::gather_face(sf, coordinates);
-    const double area = face_area(slave);
-    if (!needs_derivatives) {
-      values.resize(pairs.size());
-      for (std::size_t p = 0; p < pairs.size(); ++p)
-        mortar::pair_integrals(
-            slave, mortar::gather_face(surfaces.master_faces[pairs[p].master_face], coordinates),
-            surfaces.kind, pairs[p].points,
-            std::span<const mortar::Vec3T<double>>(face_normals.data(), n), values[p]);
-      mortar::face_matrices(sf.type, values, removed, area, face_options, fm);
-    } else {
-      ++g.linearized_faces;
-      linearized.resize(pairs.size());
-      master_counts.resize(pairs.size());
-      for (std::size_t p = 0; p < pairs.size(); ++p) {
-        const mortar::FaceNodes& mf = surfaces.master_faces[pairs[p].master_face];
-        const mortar::Face<double> master = mortar::gather_face(mf, coordinates);
-        master_counts[p] = mf.n_nodes();
-        if (fem::order(sf.type) == 1 && fem::order(mf.type) == 1) {
-          // Linear faces: fixed-size derivatives over the coordinates only; the normals enter
-          // by hand in pair_integrals_linear.
-          const mortar::Face<mortar::AD24> s_fx =
-              mortar::seed_face_fixed<mortar::linear_pair_derivatives>(slave, 0);
-          const mortar::Face<mortar::AD24> m_fx =
-              mortar::seed_face_fixed<mortar::linear_pair_derivatives>(master, 3 * n);
-          const int n_points =
-              mortar::integrate_pair(s_fx, m_fx, options.points.segment, std::span(fixed_points));
-          mortar::pair_integrals_linear(
-              s_fx, m_fx, surfaces.kind,
-              std::span<const mortar::MortarPoint<mortar::AD24>>(fixed_points.data(), n_points),
-              std::span<const Vec3>(face_normals.data(), n), linearized[p]);
-          continue;
+  const Index n_faces = surface_part ? static_cast<Index>(surfaces.slave_faces.size()) : 0;
+  const int n_points_max = mortar::max_points(options.points.segment);
+  // Per slave face type, T^-T (identity unless the dual basis is transformed).
+  const auto transformation = [&](fem::CellType t) {
+    return inverse_transpose_transformation(t, surfaces.kind);
+  };
+
+  // The faces are evaluated in parallel (static contiguous chunks, one per thread); each thread
+  // appends to its own outputs, merged afterwards in thread order = face order, so the result is
+  // the serial one bit for bit, whatever the thread count.
+  const int n_threads = n_faces >= 64 ? std::max(1, omp_get_max_threads()) : 1;
+  std::vector<FaceLoopOutput> outputs(static_cast<std::size_t>(n_threads));
+  FirstFaceError error;
+#pragma omp parallel num_threads(n_threads)
+  {
+    FaceLoopScratch ws;
+    ws.ad_points.resize(static_cast<std::size_t>(n_points_max));
+    ws.fixed_points.resize(static_cast<std::size_t>(n_points_max));
+    FaceLoopOutput& out = outputs[static_cast<std::size_t>(omp_get_thread_num())];
+#pragma omp for schedule(static)
+    for (Index f = 0; f < n_faces; ++f) {
+      try {
+        std::span<const mortar::PairPoints> pairs = points.face_pairs(f);
+        const auto first =
+            std::lower_bound(across.begin(), across.end(), std::pair<Index, Index>{f, -1});
+        if (first != across.end() && first->first == f) {
+          ws.kept.clear();
+          for (const mortar::PairPoints& pp : pairs)
+            if (!std::binary_search(across.begin(), across.end(),
+                                    std::pair<Index, Index>{f, pp.master_face}))
+              ws.kept.push_back(pp);
+          pairs = ws.kept;
         }
-        const int n_d = 3 * (2 * n + mf.n_nodes());
-        const mortar::Face<mortar::AD> s_ad = mortar::seed_face(slave, 0, n_d);
-        const mortar::Face<mortar::AD> m_ad = mortar::seed_face(master, 3 * n, n_d);
-        mortar::seed_normals(std::span<const Vec3>(face_normals.data(), n), 3 * (n + mf.n_nodes()),
-                             n_d, std::span(ad_normals));
-        const int n_points =
-            mortar::integrate_pair(s_ad, m_ad, options.points.segment, std::span(ad_points));
-        mortar::pair_integrals(
-            s_ad, m_ad, surfaces.kind,
-            std::span<const mortar::MortarPoint<mortar::AD>>(ad_points.data(), n_points),
-            std::span<const mortar::Vec3T<mortar::AD>>(ad_normals.data(), n), linearized[p]);
-      }
-      mortar::face_matrices(sf.type, linearized, master_counts, removed, area, face_options, fm);
-    }
-    if (fm.status != mortar::FaceStatus::ok) continue;
-
-    // Values.
-    for (int j = 0; j < n; ++j) {
-      g.gap[local[j]] += fm.gap(j);
-      for (int k = 0; k < n; ++k)
-        if (fm.D(j, k) != 0.0) td.emplace_back(local[j], local[k], fm.D(j, k));
-      for (std::size_t p = 0; p < pairs.size(); ++p) {
-        const mortar::FaceNodes& mf = surfaces.master_faces[pairs[p].master_face];
-        for (int l = 0; l < mf.n_nodes(); ++l)
-          if (fm.M[p](j, l) != 0.0)
-            tm.emplace_back(local[j], surfaces.master_local(mf.nodes[l]), fm.M[p](j, l));
-      }
-    }
-    if (!needs_derivatives) continue;
-
-    // Derivatives: the face's variables -> global dofs (normals chained through their
-    // derivatives).
-    const int nv = fm.n_variables;
-    std::vector<Index> variable_dof(nv, -1);
-    for (int v = 0; v < 3 * n; ++v) variable_dof[v] = 3 * sf.nodes[v / 3] + v % 3;
-    {
-      int offset = 6 * n;
-      for (std::size_t p = 0; p < pairs.size(); ++p) {
-        const mortar::FaceNodes& mf = surfaces.master_faces[pairs[p].master_face];
-        for (int v = 0; v < 3 * mf.n_nodes(); ++v)
-          variable_dof[offset + v] = 3 * mf.nodes[v / 3] + v % 3;
-        offset += 3 * mf.n_nodes();
-      }
-    }
-    // Gap rows of the face's nodes.
-    for (int j = 0; j < n; ++j) {
-      const Index jl = local[j];
-      if (!linearize[jl]) continue;
-      SparseRow& row = g.dgap[jl];
-      for (int v = 0; v < nv; ++v) {
-        const double d = fm.dgap[static_cast<std::size_t>(v) * n + j];
-        if (d == 0.0) continue;
-        if (v >= 3 * n && v < 6 * n) {  // a normal component of face node k
-          const int k = (v - 3 * n) / 3, c = (v - 3 * n) % 3;
-          for (const mortar::NormalDerivative& nd : normal_blocks(local[k]))
-            for (int b = 0; b < 3; ++b)
-              if (nd.block(c, b) != 0.0) row.add(3 * nd.of + b, d * nd.block(c, b));
+        if (pairs.empty()) continue;
+        const mortar::NodeMask removed =
+            surfaces.face_removed.empty() ? 0u : surfaces.face_removed[f];
+        const mortar::FaceNodes& sf = surfaces.slave_faces[f];
+        const int n = sf.n_nodes();
+        Index local[fem::max_face_nodes];
+        bool needs_derivatives = false;
+        for (int i = 0; i < n; ++i) {
+          local[i] = surfaces.slave_local(sf.nodes[i]);
+          ws.face_normals[i] = g.normal[local[i]];
+          needs_derivatives =
+              needs_derivatives || linearize[local[i]] || z[local[i]].squaredNorm() > 0;
+        }
+        const mortar::Face<double> slave = mortar::gather_face(sf, coordinates);
+        const double area = face_area(slave);
+        mortar::FaceMatrices& fm = ws.fm;
+        if (!needs_derivatives) {
+          ws.values.resize(pairs.size());
+          for (std::size_t p = 0; p < pairs.size(); ++p)
+            mortar::pair_integrals(
+                slave,
+                mortar::gather_face(surfaces.master_faces[pairs[p].master_face], coordinates),
+                surfaces.kind, pairs[p].points,
+                std::span<const mortar::Vec3T<double>>(ws.face_normals.data(), n), ws.values[p]);
+          mortar::face_matrices(sf.type, ws.values, removed, area, face_options, fm);
         } else {
-          row.add(variable_dof[v], d);
+          ++out.linearized_faces;
+          ws.linearized.resize(pairs.size());
+          ws.master_counts.resize(pairs.size());
+          for (std::size_t p = 0; p < pairs.size(); ++p) {
+            const mortar::FaceNodes& mf = surfaces.master_faces[pairs[p].master_face];
+            const mortar::Face<double> master = mortar::gather_face(mf, coordinates);
+            ws.master_counts[p] = mf.n_nodes();
+            if (fem::order(sf.type) == 1 && fem::order(mf.type) == 1) {
+              // Linear faces: fixed-size derivatives over the coordinates only; the normals
+              // enter by hand in pair_integrals_linear.
+              const mortar::Face<mortar::AD24> s_fx =
+                  mortar::seed_face_fixed<mortar::linear_pair_derivatives>(slave, 0);
+              const mortar::Face<mortar::AD24> m_fx =
+                  mortar::seed_face_fixed<mortar::linear_pair_derivatives>(master, 3 * n);
+              const int n_points = mortar::integrate_pair(s_fx, m_fx, options.points.segment,
+                                                          std::span(ws.fixed_points));
+              mortar::pair_integrals_linear(s_fx, m_fx, surfaces.kind,
+                                            std::span<const mortar::MortarPoint<mortar::AD24>>(
+                                                ws.fixed_points.data(), n_points),
+                                            std::span<const Vec3>(ws.face_normals.data(), n),
+                                            ws.linearized[p]);
+              continue;
+            }
+            const int n_d = 3 * (2 * n + mf.n_nodes());
+            const mortar::Face<mortar::AD> s_ad = mortar::seed_face(slave, 0, n_d);
+            const mortar::Face<mortar::AD> m_ad = mortar::seed_face(master, 3 * n, n_d);
+            mortar::seed_normals(std::span<const Vec3>(ws.face_normals.data(), n),
+                                 3 * (n + mf.n_nodes()), n_d, std::span(ws.ad_normals));
+            const int n_points =
+                mortar::integrate_pair(s_ad, m_ad, options.points.segment, std::span(ws.ad_points));
+            mortar::pair_integrals(
+                s_ad, m_ad, surfaces.kind,
+                std::span<const mortar::MortarPoint<mortar::AD>>(ws.ad_points.data(), n_points),
+                std::span<const mortar::Vec3T<mortar::AD>>(ws.ad_normals.data(), n),
+                ws.linearized[p]);
+          }
+          mortar::face_matrices(sf.type, ws.linearized, ws.master_counts, removed, area,
+                                face_options, fm);
         }
+        if (fm.status != mortar::FaceStatus::ok) continue;
+
+        // Values.
+        for (int j = 0; j < n; ++j) {
+          out.gap.emplace_back(local[j], fm.gap(j));
+          for (int k = 0; k < n; ++k)
+            if (fm.D(j, k) != 0.0) out.td.emplace_back(local[j], local[k], fm.D(j, k));
+          for (std::size_t p = 0; p < pairs.size(); ++p) {
+            const mortar::FaceNodes& mf = surfaces.master_faces[pairs[p].master_face];
+            for (int l = 0; l < mf.n_nodes(); ++l)
+              if (fm.M[p](j, l) != 0.0)
+                out.tm.emplace_back(local[j], surfaces.master_local(mf.nodes[l]), fm.M[p](j, l));
+          }
+        }
+        if (!needs_derivatives) continue;
+
+        // Derivatives: the face's variables -> global dofs (normals chained through their
+        // derivatives).
+        const int nv = fm.n_variables;
+        std::vector<Index>& variable_dof = ws.variable_dof;
+        variable_dof.assign(static_cast<std::size_t>(nv), -1);
+        for (int v = 0; v < 3 * n; ++v) variable_dof[v] = 3 * sf.nodes[v / 3] + v % 3;
+        {
+          int offset = 6 * n;
+          for (std::size_t p = 0; p < pairs.size(); ++p) {
+            const mortar::FaceNodes& mf = surfaces.master_faces[pairs[p].master_face];
+            for (int v = 0; v < 3 * mf.n_nodes(); ++v)
+              variable_dof[offset + v] = 3 * mf.nodes[v / 3] + v % 3;
+            offset += 3 * mf.n_nodes();
+          }
+        }
+        // Gap rows of the face's nodes.
+        for (int j = 0; j < n; ++j) {
+          const Index jl = local[j];
+          if (!linearize[jl]) continue;
+          for (int v = 0; v < nv; ++v) {
+            const double d = fm.dgap[static_cast<std::size_t>(v) * n + j];
+            if (d == 0.0) continue;
+            if (v >= 3 * n && v < 6 * n) {  // a normal component of face node k
+              const int k = (v - 3 * n) / 3, c = (v - 3 * n) % 3;
+              for (const mortar::NormalDerivative& nd : normal_blocks(local[k]))
+                for (int b = 0; b < 3; ++b)
+                  if (nd.block(c, b) != 0.0)
+                    out.dgap.push_back({jl, 3 * nd.of + b, d * nd.block(c, b)});
+            } else {
+              out.dgap.push_back({jl, variable_dof[v], d});
+            }
+          }
+        }
+        // K_c: slave rows d(D^N^T z) = (dD T^-T)^T z, master rows -(dM)^T z.
+        const bool transformed = mortar::uses_transformation(surfaces.kind, sf.type);
+        const mortar::FaceMatrix<double> Tit =
+            transformed ? transformation(sf.type) : mortar::FaceMatrix<double>();
+        const int n2 = n * n;
+        mortar::FaceMatrix<double> dDN;
+        for (int v = 0; v < nv; ++v) {
+          if (v >= 3 * n && v < 6 * n) continue;  // D and M do not depend on the normals
+          const Index col = variable_dof[v];
+          const Eigen::Map<const mortar::FaceMatrix<double>> dD(
+              fm.dD.data() + static_cast<std::size_t>(v) * n2, n, n);
+          if (transformed)
+            dDN = dD * Tit;
+          else
+            dDN = dD;
+          for (int k = 0; k < n; ++k)
+            for (int a = 0; a < 3; ++a) {
+              double s = 0.0;
+              for (int j = 0; j < n; ++j) s += z[local[j]][a] * dDN(j, k);
+              if (s != 0.0) out.K_c.emplace_back(3 * sf.nodes[k] + a, col, s);
+            }
+          for (std::size_t p = 0; p < pairs.size(); ++p) {
+            const mortar::FaceNodes& mf = surfaces.master_faces[pairs[p].master_face];
+            const int nmp = mf.n_nodes();
+            const Eigen::Map<const mortar::CouplingMatrix<double>> dM(
+                fm.dM[p].data() + static_cast<std::size_t>(v) * n * nmp, n, nmp);
+            for (int l = 0; l < nmp; ++l)
+              for (int a = 0; a < 3; ++a) {
+                double s = 0.0;
+                for (int j = 0; j < n; ++j) s += z[local[j]][a] * dM(j, l);
+                if (s != 0.0) out.K_c.emplace_back(3 * mf.nodes[l] + a, col, -s);
+              }
+          }
+        }
+      } catch (const Error& e) {
+        error.record(f, e.what());
       }
     }
-    // K_c: slave rows d(D^N^T z) = (dD T^-T)^T z, master rows -(dM)^T z.
-    const mortar::FaceMatrix<double> Tit = inverse_transpose_transformation(sf.type, surfaces.kind);
-    const int n2 = n * n;
-    for (int v = 0; v < nv; ++v) {
-      if (v >= 3 * n && v < 6 * n) continue;  // D and M do not depend on the normals
-      const Index col = variable_dof[v];
-      const Eigen::Map<const mortar::FaceMatrix<double>> dD(
-          fm.dD.data() + static_cast<std::size_t>(v) * n2, n, n);
-      const mortar::FaceMatrix<double> dDN = dD * Tit;
-      for (int k = 0; k < n; ++k)
-        for (int a = 0; a < 3; ++a) {
-          double s = 0.0;
-          for (int j = 0; j < n; ++j) s += z[local[j]][a] * dDN(j, k);
-          if (s != 0.0) g.K_c.emplace_back(3 * sf.nodes[k] + a, col, s);
-        }
-      for (std::size_t p = 0; p < pairs.size(); ++p) {
-        const mortar::FaceNodes& mf = surfaces.master_faces[pairs[p].master_face];
-        const int nmp = mf.n_nodes();
-        const Eigen::Map<const mortar::CouplingMatrix<double>> dM(
-            fm.dM[p].data() + static_cast<std::size_t>(v) * n * nmp, n, nmp);
-        for (int l = 0; l < nmp; ++l)
-          for (int a = 0; a < 3; ++a) {
-            double s = 0.0;
-            for (int j = 0; j < n; ++j) s += z[local[j]][a] * dM(j, l);
-            if (s != 0.0) g.K_c.emplace_back(3 * mf.nodes[l] + a, col, -s);
-          }
-      }
+  }
+  error.rethrow();
+  // Merge in thread order (= face order).
+  {
+    std::size_t n_td = 0, n_tm = 0, n_kc = 0;
+    for (const FaceLoopOutput& o : outputs) {
+      n_td += o.td.size();
+      n_tm += o.tm.size();
+      n_kc += o.K_c.size();
+    }
+    td.reserve(n_td);
+    tm.reserve(n_tm);
+    g.K_c.reserve(n_kc);
+    for (FaceLoopOutput& o : outputs) {
+      g.linearized_faces += o.linearized_faces;
+      for (const auto& [j, v] : o.gap) g.gap[j] += v;
+      td.insert(td.end(), o.td.begin(), o.td.end());
+      tm.insert(tm.end(), o.tm.begin(), o.tm.end());
+      g.K_c.insert(g.K_c.end(), o.K_c.begin(), o.K_c.end());
+      for (const FaceLoopOutput::GapEntry& e : o.dgap) g.dgap[e.row].add(e.dof, e.value);
+      o = FaceLoopOutput{};
     }
   }
   // Line and point rows.

@@ -120,7 +120,13 @@ template <typename T>
 Vec3T<T> face_unit_normal(const Face<T>& f, const T* xi) {
   using std::sqrt;
   Vec3T<T> x, a1, a2;
-  face_point_tangents(f, xi, x, a1, a2);
+  if (f.type == fem::CellType::quad4) {  // the tangents only (the hot path of flat interfaces)
+    const T sm = 1.0 - xi[0], sp = 1.0 + xi[0], tm = 1.0 - xi[1], tp = 1.0 + xi[1];
+    a1 = ((f.x[1] - f.x[0]) * tm + (f.x[2] - f.x[3]) * tp) * 0.25;
+    a2 = ((f.x[3] - f.x[0]) * sm + (f.x[2] - f.x[1]) * sp) * 0.25;
+  } else {
+    face_point_tangents(f, xi, x, a1, a2);
+  }
   const Vec3T<T> n = a1.cross(a2);
   const T length = sqrt(n.dot(n));
   return n / length;

@@ -68,12 +68,10 @@ void triangle_gauss_point(const CellTriangle<T>& t, const fem::QuadratureRule& r
                           T& weight) {
   const double r = rule.points[2 * q];
   const double s = rule.points[2 * q + 1];
-  const T l0(1.0 - r - s);
-  const T l1(r);
-  const T l2(s);
-  uv[0] = l0 * t.u[0] + l1 * t.u[1] + l2 * t.u[2];
-  uv[1] = l0 * t.v[0] + l1 * t.v[1] + l2 * t.v[2];
-  weight = T(2.0 * rule.weights[q]) * t.area;
+  const double l0 = 1.0 - r - s;
+  uv[0] = l0 * t.u[0] + r * t.u[1] + s * t.u[2];
+  uv[1] = l0 * t.v[0] + r * t.v[1] + s * t.v[2];
+  weight = (2.0 * rule.weights[q]) * t.area;
 }
 
 }  // namespace mortise::mortar

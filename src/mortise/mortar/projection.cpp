@@ -89,11 +89,20 @@ ProjectionStatus project_along(const Face<T>& face, const Vec3T<T>& point,
     J.col(1) = a2;
     J.col(2) = -d;
     const Mat3 Jinv = J.inverse();
-    const T st[2] = {T(s[0]), T(s[1])};
-    const Vec3T<T> r = face_point(face, st) - direction * T(a) - point;
-    T out[3] = {T(s[0]), T(s[1]), T(a)};
+    // The residual in T at the converged (constant) parameters: double shape values times the
+    // T coordinates (no derivative arithmetic on constants).
+    double N[fem::max_face_nodes];
+    fem::shape_values(fd.type, s, N);
+    T r[3];
+    for (int c = 0; c < 3; ++c) {
+      T xc = face.x[0][c] * N[0];
+      for (int i = 1; i < fd.n_nodes(); ++i) xc += face.x[i][c] * N[i];
+      r[c] = xc - direction[c] * a - point[c];
+    }
+    const double start[3] = {s[0], s[1], a};
+    T out[3];
     for (int i = 0; i < 3; ++i)
-      out[i] = out[i] - (T(Jinv(i, 0)) * r[0] + T(Jinv(i, 1)) * r[1] + T(Jinv(i, 2)) * r[2]);
+      out[i] = start[i] - (Jinv(i, 0) * r[0] + Jinv(i, 1) * r[1] + Jinv(i, 2) * r[2]);
     xi[0] = out[0];
     xi[1] = out[1];
     alpha = out[2];
