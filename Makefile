@@ -41,9 +41,11 @@ asan: setup
 	@cmake --preset asan >/dev/null
 	@cmake --build --preset asan -j $(JOBS)
 	@# The mesh-refinement studies (Convergence) and the larger contact examples are numerics, not
-	@# memory checks: release only (the contact unit tests and the other examples run here).
+	@# memory checks: release only (the contact unit tests and the other examples run here; the
+	@# condensed/saddle-point comparison of the contact patch runs it twice).
 	@ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=$(CURDIR)/.ci/lsan.supp \
-	  UBSAN_OPTIONS=print_stacktrace=1 ctest --preset asan -E "Convergence|HertzStudy|Example.*(contact_patch|hertz|ironing)"
+	  UBSAN_OPTIONS=print_stacktrace=1 ctest --preset asan \
+	  -E "Convergence|HertzStudy|Example.*(contact_patch|hertz|ironing)|SameAsSaddlePoint_contact_patch"
 
 # ThreadSanitizer on the threaded loops (assembly, stress recovery, sparsity, mesh checks), with
 # more threads than cores; clang + libomp + Archer (the tsan presets).
