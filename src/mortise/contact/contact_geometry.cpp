@@ -16,6 +16,7 @@
 #include <omp.h>
 
 #include "mortise/base/error.h"
+#include "mortise/base/first_error.h"
 #include "mortise/fem/reference_cell.h"
 #include "mortise/mortar/multiplier_basis.h"
 #include "mortise/mortar/nodal_normals.h"
@@ -112,22 +113,6 @@ struct FaceLoopScratch {
   std::array<mortar::Vec3T<mortar::AD>, fem::max_face_nodes> ad_normals;
   std::vector<mortar::PairPoints> kept;
   std::vector<Index> variable_dof;
-};
-
-/// The error of the first failing face (lowest index) of a parallel loop.
-struct FirstFaceError {
-  Index item = std::numeric_limits<Index>::max();
-  std::string message;
-  void record(Index i, const char* what) {
-#pragma omp critical(mortise_contact_first_error)
-    if (i < item) {
-      item = i;
-      message = what;
-    }
-  }
-  void rethrow() const {
-    if (!message.empty()) throw Error(message);
-  }
 };
 
 }  // namespace
@@ -252,7 +237,7 @@ ContactGeometry evaluate_contact(const ContactSurfaces& surfaces,
   // the serial one bit for bit, whatever the thread count.
   const int n_threads = n_faces >= 64 ? std::max(1, omp_get_max_threads()) : 1;
   std::vector<FaceLoopOutput> outputs(static_cast<std::size_t>(n_threads));
-  FirstFaceError error;
+  FirstError error;
 #pragma omp parallel num_threads(n_threads)
   {
     FaceLoopScratch ws;

@@ -319,6 +319,15 @@ void merge(std::vector<std::pair<Index, double>>& v) {
   v.resize(n);
 }
 
+/// The condensed normal row rn of an active node: c_n (g + dg dd) = 0, replacing the node's
+/// momentum row (both condensations share it).
+void add_normal_row(RowOperator& out, Index rn, const SparseRow& dgap, double c_n, double gap) {
+  out.dL.emplace_back(rn, rn, -1.0);
+  for (std::size_t k = 0; k < dgap.dof.size(); ++k)
+    out.E.emplace_back(rn, dgap.dof[k], c_n * dgap.value[k]);
+  out.e.emplace_back(rn, c_n * gap);
+}
+
 }  // namespace
 
 MultiplierCondensation condense_multipliers(const ContactSurfaces& s, const ContactGeometry& g,
@@ -516,10 +525,7 @@ void condensed_rows(const ContactSurfaces& s, const ContactGeometry& g,
     const std::array<int, 3> slot = row_slots(g.normal[j], g.frame[j].t1, prescribed[j]);
     // Normal row: c_n (g + dg dd) = 0.
     const Index rn = dof(j, slot[0]);
-    out.dL.emplace_back(rn, rn, -1.0);
-    for (std::size_t k = 0; k < g.dgap[j].dof.size(); ++k)
-      out.E.emplace_back(rn, g.dgap[j].dof[k], c_node[j] * g.dgap[j].value[k]);
-    out.e.emplace_back(rn, c_node[j] * g.gap[j]);
+    add_normal_row(out, rn, g.dgap[j], c_node[j], g.gap[j]);
     // Tangential rows, scaled by -D_jj: D t . W y - D z . dt dd = 0 (t . z_new + z . dt dd = 0).
     for (int a = 1; a <= 2; ++a) {
       const int c_slot = slot[a];
@@ -594,10 +600,7 @@ void ContactInterface::condensation(RowOperator& out) const {
     const std::array<int, 3> slot = slots(j);
     // Normal row: c_n (g + dg dd) = 0.
     const Index rn = dof(j, slot[0]);
-    out.dL.emplace_back(rn, rn, -1.0);
-    for (std::size_t k = 0; k < g.dgap[j].dof.size(); ++k)
-      out.E.emplace_back(rn, g.dgap[j].dof[k], c_node_[j] * g.dgap[j].value[k]);
-    out.e.emplace_back(rn, c_node_[j] * g.gap[j]);
+    add_normal_row(out, rn, g.dgap[j], c_node_[j], g.gap[j]);
     // Tangential rows: t . W - D z . dt dd = -t . W(R).
     for (int a = 1; a <= 2; ++a) {
       const int c_slot = slot[a];

@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "mortise/base/error.h"
+#include "mortise/base/first_error.h"
 #include "mortise/fem/reference_cell.h"
 #include "mortise/mechanics/body_force.h"
 #include "mortise/mechanics/body_force_field.h"
@@ -23,23 +24,6 @@ Vec3 centroid(const mesh::Mesh& mesh, std::span<const Index> nodes) {
   for (Index n : nodes) c += mesh.node(n);
   return c / static_cast<double>(nodes.size());
 }
-
-/// Records the error of the lowest-numbered failing item of a parallel loop, so the message does
-/// not depend on thread scheduling.
-struct FirstError {
-  Index item = std::numeric_limits<Index>::max();
-  std::string message;
-  void record(Index i, const char* what) {
-#pragma omp critical(mortise_first_error)
-    if (i < item) {
-      item = i;
-      message = what;
-    }
-  }
-  void rethrow() const {
-    if (!message.empty()) throw Error(message);
-  }
-};
 
 }  // namespace
 
