@@ -5,9 +5,12 @@
 #include "mortise/contact/feature_coupling.h"
 
 #include "mortise/contact/contact_interface.h"
+#include "mortise/contact/formulation.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <random>
 #include <set>
@@ -15,6 +18,7 @@
 #include "../mortar/test_surfaces.h"
 #include "mortise/fem/quadrature.h"
 #include "mortise/mesh/topology.h"
+#include "mortise/mortar/multiplier_basis.h"
 
 namespace mortise::contact {
 namespace {
@@ -28,7 +32,7 @@ struct Patch {
 
 /// Marks the rim of the slave patch as feature edges: rim corner nodes that belong to a single
 /// face are point nodes, the other rim nodes line nodes (node_to_segment: every node a point).
-void set_classes(ContactSurfaces& s, Formulation formulation) {
+void set_classes(ContactSurfaces& s, std::span<const double> x, Formulation formulation) {
   s.formulation = formulation;
   const Index ns = s.n_slave();
   if (formulation == Formulation::node_to_segment) {
@@ -54,11 +58,7 @@ void set_classes(ContactSurfaces& s, Formulation formulation) {
   for (const auto& seg : s.segments)
     for (int k = 0; k < 2; ++k)
       if (faces_of[seg.nodes[k]] == 1) s.node_class[seg.nodes[k]] = 3;
-  s.face_removed.assign(s.slave_faces.size(), 0u);
-  for (std::size_t f = 0; f < s.slave_faces.size(); ++f)
-    for (int i = 0; i < s.slave_faces[f].n_nodes(); ++i)
-      if (s.node_class[s.slave_local(s.slave_faces[f].nodes[i])] >= 2)
-        s.face_removed[f] |= mortar::NodeMask{1} << i;
+  assign_face_targets(s, x);
 }
 
 Patch make_patch(CellType slave_type, CellType master_type, int n, int m, double shift, double gap,
@@ -83,7 +83,7 @@ Patch make_patch(CellType slave_type, CellType master_type, int n, int m, double
   for (auto& f : t.faces)
     for (int i = 0; i < f.n_nodes(); ++i) f.nodes[i] += offset;
   p.surfaces = make_contact_surfaces(s.faces, t.faces, kind, p.x);
-  set_classes(p.surfaces, formulation);
+  set_classes(p.surfaces, p.x, formulation);
   return p;
 }
 
@@ -340,6 +340,34 @@ TEST_P(FeatureCouplingCase, ExactOnFlatPatches) {
       }
     }
     EXPECT_NEAR(line_M, line_D, 1e-12);
+    if (c.formulation == Formulation::point_line_surface && c.slave == CellType::tri3) {
+      // The surface multipliers' functions sum to 1 on the whole slave surface, also on faces
+      // whose nodes are all line or point nodes (their traction goes to a neighbouring surface
+      // node, assign_face_targets): column sums of D = int N_k at every slave node. Exact on
+      // affine (tri3) faces; on distorted quad4 the cells' rule is not exact for the inverse map.
+      std::vector<double> integral(static_cast<std::size_t>(ns), 0.0);
+      for (const mortar::FaceNodes& f : s.slave_faces) {
+        std::vector<double> xf;
+        for (Index n : f.node_ids()) xf.insert(xf.end(), &p.x[3 * n], &p.x[3 * n] + 3);
+        const fem::QuadratureRule& face_rule = mortar::face_rule(f.type);
+        std::array<double, fem::max_face_nodes> N{};
+        for (int q = 0; q < face_rule.n_points(); ++q) {
+          const double* xi = face_rule.points.data() + 2 * q;
+          fem::shape_values(f.type, xi, N.data());
+          const double w = face_rule.weights[q] * mortar::face_jacobian<double>(f.type, xf, xi);
+          for (int i = 0; i < f.n_nodes(); ++i) integral[s.slave_local(f.nodes[i])] += w * N[i];
+        }
+      }
+      std::vector<double> column(static_cast<std::size_t>(ns), 0.0);
+      for (Index j = 0; j < ns; ++j)
+        for (RowMatrix::InnerIterator it(g.D_matrix, j); it; ++it) column[it.col()] += it.value();
+      for (Index k = 0; k < ns; ++k)
+        EXPECT_NEAR(column[k], integral[k], 1e-13) << "slave node " << k;
+      // The grid's two corner triangles have no surface node.
+      EXPECT_EQ(
+          std::count_if(s.face_target.begin(), s.face_target.end(), [](Index t) { return t >= 0; }),
+          2);
+    }
     if (c.formulation == Formulation::point_line_surface) {
       // The segments' functions (point nodes' parts given to the line nodes) sum to 1 along the
       // rim, whose length is the line rows' total.

@@ -134,8 +134,9 @@ checks:
 // steps by its top (held in y; frictionless, so the lateral motion must be prescribed): its
 // bottom nodes at x = 3.5 and 3.75 leave the master. u_z is held from the start (ramp: false)
 // and the first step already slides.
-TEST(ContactRobustness, SlaveNodesSlideOffTheMasterEdge) {
-  const std::string yaml = R"(mesh:
+void slide_off_the_master_edge(const std::string& formulation) {
+  const bool mortar = formulation == "mortar";
+  const std::string yaml = std::string(R"(mesh:
   - name: lower
     box: {min: [0, 0, 0], max: [4, 4, 2], divisions: [4, 4, 2], element: hex8}
   - name: upper
@@ -151,12 +152,13 @@ boundary_conditions:
   - {set: upper.zmax, components: [z], value: -0.01, ramp: false}
   - {set: upper.zmax, components: [x], value: {table: [[0, 0], [1, 0.9]]}}
 interfaces:
-  - {name: contact, type: contact, slave: upper.zmin, master: lower.zmax}
+  - {name: contact, type: contact, slave: upper.zmin, master: lower.zmax, formulation: )") +
+                           formulation + R"(}
 steps: {end_time: 1.0, n_steps: 6}
 solver:
   newton: {residual_rel: 1.0e-10, residual_abs: 1.0e-10}
 )";
-  const Outcome o = run_text("slide", yaml);
+  const Outcome o = run_text("slide_" + formulation, yaml);
   ASSERT_TRUE(o.result.completed) << o.result.failure;
   EXPECT_EQ(o.result.exit_code, problem::exit_ok);
   const nlohmann::json& steps = o.summary["steps"];
@@ -169,9 +171,17 @@ solver:
     EXPECT_LE(c["max_penetration"].get<double>(), 1e-8) << s.dump();
     EXPECT_GT(c["active_nodes"].get<int>(), 0) << s.dump();
   }
-  EXPECT_EQ(active.front(), 25) << "all slave nodes in contact after the first step";
-  // Nodes that leave the master become inactive: the count never rises and ends below 25.
-  for (std::size_t i = 1; i < active.size(); ++i) EXPECT_LE(active[i], active[i - 1]);
+  // Mortar: all slave nodes in contact after the first step, and nodes that leave the master
+  // become inactive: the count never rises and ends below 25. point_line_surface measures the
+  // vertices and rim nodes pointwise: under the compressed block's bulge the four corners lift
+  // by about 1.7e-4 (weighted mortar gaps average that out), so only the surface nodes are
+  // certain to be active.
+  if (mortar) {
+    EXPECT_EQ(active.front(), 25) << "all slave nodes in contact after the first step";
+    for (std::size_t i = 1; i < active.size(); ++i) EXPECT_LE(active[i], active[i - 1]);
+  } else {
+    EXPECT_GE(active.front(), 9) << "the surface nodes in contact after the first step";
+  }
   EXPECT_LT(active.back(), 25);
   // At the end (slave columns at x = 3.4, 3.65, 3.9, 4.15, 4.4; master edge x = 4): a node whose
   // faces all lie beyond the edge (x > 4.25) has no master and is inactive; one whose faces are
@@ -187,7 +197,8 @@ solver:
   const output::VtuArray* u = vtu.find_point_array("displacement");
   const output::VtuArray* status = vtu.find_point_array("contact_status");
   const output::VtuArray* gap = vtu.find_point_array("normal_gap");
-  ASSERT_TRUE(u && status && gap);
+  const output::VtuArray* mclass = vtu.find_point_array("multiplier_class");
+  ASSERT_TRUE(u && status && gap && mclass);
   int n_off = 0, n_on = 0;
   for (Index k = 0; k < vtu.n_points(); ++k) {
     const double x = vtu.points[3 * k] + u->values[3 * k];
@@ -198,7 +209,11 @@ solver:
     }
     if (x < 3.75) {
       ++n_on;
-      EXPECT_TRUE(is_active) << "node " << k << " at x = " << x << " is over the master";
+      if (mortar || mclass->int_values[k] == 1) {
+        EXPECT_TRUE(is_active) << "node " << k << " at x = " << x << " is over the master";
+      } else if (!is_active) {  // a lifted rim or corner node (point_line_surface)
+        EXPECT_GT(gap->values[k], 0.0) << "node " << k << " at x = " << x;
+      }
     }
     if (is_active) {
       EXPECT_GE(gap->values[k], -1e-8) << "node " << k << " at x = " << x;
@@ -206,6 +221,15 @@ solver:
   }
   EXPECT_EQ(n_off, 5);
   EXPECT_EQ(n_on, 10);
+}
+
+TEST(ContactRobustness, SlaveNodesSlideOffTheMasterEdge) {
+  slide_off_the_master_edge("mortar");
+}
+
+// The same with the default formulation (point_line_surface here: the slave block's rim).
+TEST(ContactRobustness, SlaveNodesSlideOffTheMasterEdgePointLineSurface) {
+  slide_off_the_master_edge("auto");
 }
 
 // The contact patch test with the lower block 10^4 times stiffer (E = 1e7): still exact.

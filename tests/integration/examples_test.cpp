@@ -9,10 +9,12 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 
 #include <unistd.h>
 
+#include "mortise/contact/contact_settings.h"
 #include "mortise/input/input_reader.h"
 #include "mortise/output/exodus_readback.h"
 #include "mortise/output/pvd_writer.h"
@@ -30,19 +32,22 @@ std::filesystem::path scratch_dir(const std::string& name) {
   return dir;
 }
 
-class Example : public ::testing::TestWithParam<const char*> {};
-
-TEST_P(Example, RunsAndPassesItsChecks) {
-  // "dir" means examples/dir/dir.yaml, "dir/file" examples/dir/file.yaml.
-  const std::string param = GetParam();
+/// Runs an example and asserts its checks, Newton's rate (contact) and its output. "dir" means
+/// examples/dir/dir.yaml, "dir/file" examples/dir/file.yaml. `formulation`: if set, every contact
+/// interface of the example uses it instead of the file's, and the summary must report it.
+void run_example(const std::string& param, std::optional<contact::Formulation> formulation) {
   const auto slash = param.find('/');
   const std::string name = slash == std::string::npos ? param : param.substr(slash + 1);
   const std::string dir = slash == std::string::npos ? param : param.substr(0, slash);
   const auto input = source_dir / "examples" / dir / (name + ".yaml");
-  const input::ProblemConfig config = input::read_problem(input);
+  input::ProblemConfig config = input::read_problem(input);
   ASSERT_FALSE(config.checks.empty()) << "an example without checks verifies nothing";
+  if (formulation)
+    for (auto& i : config.interfaces)
+      if (i.kind == input::InterfaceKind::contact) i.contact.formulation = *formulation;
   problem::RunOptions options;
-  options.output_directory = scratch_dir(name);
+  options.output_directory =
+      scratch_dir(formulation ? name + "_" + std::string(contact::name(*formulation)) : name);
   const problem::RunResult result = problem::run(config, options);
   EXPECT_TRUE(result.completed) << result.failure;
   for (const auto& c : result.checks)
@@ -54,6 +59,11 @@ TEST_P(Example, RunsAndPassesItsChecks) {
   const nlohmann::json summary = nlohmann::json::parse(in);
   EXPECT_EQ(summary["status"], "ok");
   EXPECT_EQ(summary["steps"].size(), config.steps.times.size());
+  if (formulation)
+    for (const auto& i : summary["interfaces"])
+      if (i.contains("formulation")) {
+        EXPECT_EQ(i["formulation"], std::string(contact::name(*formulation)));
+      }
   // Contact: the semi-smooth Newton method converges quadratically once the active set has
   // settled (consistent linearisation). Order p = log(r2/r1) / log(r1/r0) from the last three
   // residuals of the last step clearly above its round-off floor (10x the smallest residual);
@@ -124,6 +134,36 @@ TEST_P(Example, RunsAndPassesItsChecks) {
     EXPECT_GT(max_abs, 0.0);
   }
 }
+
+class Example : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(Example, RunsAndPassesItsChecks) {
+  run_example(GetParam(), std::nullopt);
+}
+
+// The contact patch tests leave the formulation to the default, which is point_line_surface
+// there (the slave block's rim is a feature edge): the classical mortar formulation (surface
+// multipliers everywhere) must pass the same checks.
+class ExampleMortar : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(ExampleMortar, RunsAndPassesItsChecks) {
+  run_example(GetParam(), contact::Formulation::mortar);
+}
+
+INSTANTIATE_TEST_SUITE_P(ContactPatch, ExampleMortar,
+                         ::testing::Values("contact_patch/contact_patch_hex8",
+                                           "contact_patch/contact_patch_hex8_swapped",
+                                           "contact_patch/contact_patch_hex20",
+                                           "contact_patch/contact_patch_hex27",
+                                           "contact_patch/contact_patch_tet4",
+                                           "contact_patch/contact_patch_tet10",
+                                           "contact_patch/contact_patch_mixed"),
+                         [](const ::testing::TestParamInfo<const char*>& test_info) {
+                           std::string n = test_info.param;
+                           for (char& c : n)
+                             if (c == '/') c = '_';
+                           return n;
+                         });
 
 INSTANTIATE_TEST_SUITE_P(
     All, Example,

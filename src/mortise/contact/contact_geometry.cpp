@@ -263,13 +263,16 @@ ContactGeometry evaluate_contact(const ContactSurfaces& surfaces,
             surfaces.face_removed.empty() ? 0u : surfaces.face_removed[f];
         const mortar::FaceNodes& sf = surfaces.slave_faces[f];
         const int n = sf.n_nodes();
-        Index local[fem::max_face_nodes];
+        // local: the face's nodes (local slave indices); row: the multiplier row each of the
+        // face's basis functions belongs to (its own node, or the face's target node).
+        Index local[fem::max_face_nodes], row[fem::max_face_nodes];
+        const Index target = surfaces.face_target.empty() ? -1 : surfaces.face_target[f];
         bool needs_derivatives = false;
         for (int i = 0; i < n; ++i) {
           local[i] = surfaces.slave_local(sf.nodes[i]);
+          row[i] = target >= 0 ? target : local[i];
           ws.face_normals[i] = g.normal[local[i]];
-          needs_derivatives =
-              needs_derivatives || linearize[local[i]] || z[local[i]].squaredNorm() > 0;
+          needs_derivatives = needs_derivatives || linearize[row[i]] || z[row[i]].squaredNorm() > 0;
         }
         const mortar::Face<double> slave = mortar::gather_face(sf, coordinates);
         const double area = face_area(slave);
@@ -327,14 +330,14 @@ ContactGeometry evaluate_contact(const ContactSurfaces& surfaces,
 
         // Values.
         for (int j = 0; j < n; ++j) {
-          out.gap.emplace_back(local[j], fm.gap(j));
+          out.gap.emplace_back(row[j], fm.gap(j));
           for (int k = 0; k < n; ++k)
-            if (fm.D(j, k) != 0.0) out.td.emplace_back(local[j], local[k], fm.D(j, k));
+            if (fm.D(j, k) != 0.0) out.td.emplace_back(row[j], local[k], fm.D(j, k));
           for (std::size_t p = 0; p < pairs.size(); ++p) {
             const mortar::FaceNodes& mf = surfaces.master_faces[pairs[p].master_face];
             for (int l = 0; l < mf.n_nodes(); ++l)
               if (fm.M[p](j, l) != 0.0)
-                out.tm.emplace_back(local[j], surfaces.master_local(mf.nodes[l]), fm.M[p](j, l));
+                out.tm.emplace_back(row[j], surfaces.master_local(mf.nodes[l]), fm.M[p](j, l));
           }
         }
         if (!needs_derivatives) continue;
@@ -356,7 +359,7 @@ ContactGeometry evaluate_contact(const ContactSurfaces& surfaces,
         }
         // Gap rows of the face's nodes.
         for (int j = 0; j < n; ++j) {
-          const Index jl = local[j];
+          const Index jl = row[j];
           if (!linearize[jl]) continue;
           for (int v = 0; v < nv; ++v) {
             const double d = fm.dgap[static_cast<std::size_t>(v) * n + j];
@@ -390,7 +393,7 @@ ContactGeometry evaluate_contact(const ContactSurfaces& surfaces,
           for (int k = 0; k < n; ++k)
             for (int a = 0; a < 3; ++a) {
               double s = 0.0;
-              for (int j = 0; j < n; ++j) s += z[local[j]][a] * dDN(j, k);
+              for (int j = 0; j < n; ++j) s += z[row[j]][a] * dDN(j, k);
               if (s != 0.0) out.K_c.emplace_back(3 * sf.nodes[k] + a, col, s);
             }
           for (std::size_t p = 0; p < pairs.size(); ++p) {
@@ -401,7 +404,7 @@ ContactGeometry evaluate_contact(const ContactSurfaces& surfaces,
             for (int l = 0; l < nmp; ++l)
               for (int a = 0; a < 3; ++a) {
                 double s = 0.0;
-                for (int j = 0; j < n; ++j) s += z[local[j]][a] * dM(j, l);
+                for (int j = 0; j < n; ++j) s += z[row[j]][a] * dM(j, l);
                 if (s != 0.0) out.K_c.emplace_back(3 * mf.nodes[l] + a, col, -s);
               }
           }

@@ -71,6 +71,12 @@ struct ContactSurfaces {
   std::vector<LineSegment> master_segments;
   /// Per slave face: the nodes without a surface multiplier (line and point nodes).
   std::vector<mortar::NodeMask> face_removed;
+  /// Per slave face (point_line_surface; empty otherwise): -1, or, for a face whose nodes are all
+  /// line or point nodes, the local slave index of the surface node that carries its traction.
+  /// Such a face is integrated with its unmodified basis and all its rows go to that node, so
+  /// the node's multiplier function is 1 on the face and the surface multipliers still sum to 1
+  /// everywhere (a constant traction stays exact).
+  std::vector<Index> face_target;
 
   Index n_slave() const { return static_cast<Index>(slave_nodes.size()); }
   Index slave_local(Index global) const;

@@ -60,6 +60,27 @@ ContactInterface::ContactInterface(const mesh::Mesh& mesh, const ContactSpec& sp
   }
   const Index ns = surfaces_.n_slave();
   const double h = surfaces_.h;
+  // Prescribed components (before the formulation: `auto` ignores features on symmetry
+  // planes): zero the matching normal component (symmetry planes); a slave node
+  // prescribed in every direction cannot take a contact force.
+  prescribed_.assign(ns, 0);
+  excluded_.assign(ns, 0);
+  Index n_excluded = 0;
+  for (Index j = 0; j < ns; ++j) {
+    const Index g = surfaces_.slave_nodes[j];
+    prescribed_[j] = g < static_cast<Index>(prescribed.size()) ? prescribed[g] : 0;
+    surfaces_.normal_mask[j] = prescribed_[j];
+    if (prescribed_[j] == 7) {
+      excluded_[j] = 1;
+      surfaces_.normal_mask[j] = 0;
+      ++n_excluded;
+    }
+  }
+  if (n_excluded > 0)
+    log::warning(
+        "contact interface '{}': {} slave node(s) have every displacement component prescribed; "
+        "they take no contact force",
+        name_, n_excluded);
   setup_formulation(mesh, spec);
   c_n_ = spec.settings.c_n.value_or(spec.reference_modulus / h);
   // Per class, c_n in the units of D_jj z_n / g_j: surface (D an area, z a pressure) c_n,
@@ -94,26 +115,6 @@ ContactInterface::ContactInterface(const mesh::Mesh& mesh, const ContactSpec& sp
           : mortar::exact_cell_degree(surfaces_.slave_faces, surfaces_.master_faces);
   options_.points.search.gap = radius;
 
-  // Prescribed components: zero the matching normal component (symmetry planes); a slave node
-  // prescribed in every direction cannot take a contact force.
-  prescribed_.assign(ns, 0);
-  excluded_.assign(ns, 0);
-  Index n_excluded = 0;
-  for (Index j = 0; j < ns; ++j) {
-    const Index g = surfaces_.slave_nodes[j];
-    prescribed_[j] = g < static_cast<Index>(prescribed.size()) ? prescribed[g] : 0;
-    surfaces_.normal_mask[j] = prescribed_[j];
-    if (prescribed_[j] == 7) {
-      excluded_[j] = 1;
-      surfaces_.normal_mask[j] = 0;
-      ++n_excluded;
-    }
-  }
-  if (n_excluded > 0)
-    log::warning(
-        "contact interface '{}': {} slave node(s) have every displacement component prescribed; "
-        "they take no contact force",
-        name_, n_excluded);
   // Reference normals (masked) and the tangent frames' fixed axes.
   mortar::NodalNormalOptions normal_options;
   for (Index j = 0; j < ns; ++j)
@@ -167,12 +168,21 @@ void ContactInterface::setup_formulation(const mesh::Mesh& mesh, const ContactSp
   fo.edge_nodes = spec.edge_nodes;
   fo.surface_nodes = spec.surface_nodes;
   configure_formulation(surfaces_, mesh, spec.settings.formulation, fo);
-  if (surfaces_.formulation != Formulation::point_line_surface) return;
+  const bool automatic = spec.settings.formulation == Formulation::automatic;
+  if (surfaces_.formulation != Formulation::point_line_surface) {
+    if (automatic)
+      log::info(
+          "  contact {}: formulation auto: mortar (no feature edges off symmetry planes on the "
+          "slave surface)",
+          name_);
+    return;
+  }
   const std::array<Index, 4> n = class_counts();
   log::info(
-      "  contact {}: point_line_surface: {} surface, {} line, {} point nodes, {} edge segments, "
+      "  contact {}: {}point_line_surface: {} surface, {} line, {} point nodes, {} edge segments, "
       "{} master edge segments",
-      name_, n[1], n[2], n[3], surfaces_.segments.size(), surfaces_.master_segments.size());
+      name_, automatic ? "formulation auto: " : "", n[1], n[2], n[3], surfaces_.segments.size(),
+      surfaces_.master_segments.size());
 }
 
 std::array<Index, 4> ContactInterface::class_counts() const {

@@ -11,15 +11,22 @@ namespace mortise::contact {
 /// How a contact interface discretises the contact constraint (input: `formulation`;
 /// docs/contact.md).
 enum class Formulation : unsigned char {
+  /// The default: point_line_surface where the slave surface has feature edges (edges of the
+  /// body sharper than `feature_angle`, ignoring those on symmetry planes), mortar elsewhere.
+  /// Resolved once, at set-up (configure_formulation).
+  automatic,
   mortar,              ///< surface multipliers at every slave node (classical mortar)
   point_line_surface,  ///< vertex, edge and surface nodes with point, line, surface multipliers
   node_to_segment,     ///< every slave node a point multiplier (single-pass node-to-segment)
 };
-inline constexpr std::array all_formulations = {
-    Formulation::mortar, Formulation::point_line_surface, Formulation::node_to_segment};
-/// Input names: "mortar", "point_line_surface", "node_to_segment".
+inline constexpr std::array all_formulations = {Formulation::automatic, Formulation::mortar,
+                                                Formulation::point_line_surface,
+                                                Formulation::node_to_segment};
+/// Input names: "auto", "mortar", "point_line_surface", "node_to_segment".
 inline std::string_view name(Formulation f) {
   switch (f) {
+    case Formulation::automatic:
+      return "auto";
     case Formulation::mortar:
       return "mortar";
     case Formulation::point_line_surface:
@@ -31,9 +38,9 @@ inline std::string_view name(Formulation f) {
 }
 
 struct ContactSettings {
-  Formulation formulation = Formulation::mortar;
-  /// point_line_surface: a slave edge is a feature edge where the normals of the two boundary
-  /// faces meeting there differ by more than this angle (degrees).
+  Formulation formulation = Formulation::automatic;
+  /// point_line_surface (and auto): a slave edge is a feature edge where the normals of the two
+  /// boundary faces meeting there differ by more than this angle (degrees).
   double feature_angle = 45.0;
   /// Complementarity constant of the NCP function C_j = D_jj z_n - max(0, D_jj z_n - c_n g_j)
   /// (units stress / length). It changes the path of the semi-smooth Newton method, not the

@@ -3,6 +3,9 @@
 // class of every slave node, the slave and master feature-edge segments and the per-face masks
 // of the nodes without a surface multiplier. One place for ContactInterface, the benchmarks and
 // the tests.
+#include <cstddef>
+#include <span>
+
 #include "mortise/contact/contact_geometry.h"
 #include "mortise/mesh/mesh.h"
 #include "mortise/mesh/surface_features.h"
@@ -11,8 +14,24 @@ namespace mortise::contact {
 
 /// mortar: every node a surface node (unchanged). node_to_segment: every node a point node, no
 /// basis transformation. point_line_surface: feature detection on the slave (with the user's
-/// overrides in `features`) and on the master (same angle, no overrides). Throws mortise::Error
-/// for bad overrides (mesh::detect_features).
+/// overrides in `features`) and on the master (same angle, no overrides). automatic: feature
+/// detection on the slave; point_line_surface if a feature segment has a node off symmetry
+/// planes (surfaces.normal_mask == 0; set it before), mortar otherwise. surfaces.formulation is
+/// the resolved formulation afterwards. Throws mortise::Error for bad overrides
+/// (mesh::detect_features).
+/// What assign_face_targets did.
+struct FaceTargets {
+  std::size_t redirected = 0;      ///< faces without a surface node that got a target
+  std::size_t without_target = 0;  ///< faces without a surface node and no reachable target
+  std::size_t first_without_target = 0;
+};
+
+/// From s.node_class: the per-face masks of the line and point nodes (s.face_removed) and, for
+/// the faces whose nodes are all line or point nodes, the surface node that carries their
+/// traction (s.face_target): the surface node nearest to the face's centroid (`coordinates`, 3
+/// per mesh node) on the nearest face, across edges, that has one.
+FaceTargets assign_face_targets(ContactSurfaces& surfaces, std::span<const double> coordinates);
+
 void configure_formulation(ContactSurfaces& surfaces, const mesh::Mesh& mesh,
                            Formulation formulation, const mesh::FeatureOptions& features);
 

@@ -838,9 +838,11 @@ InterfaceConfig parse_interface(const YamlNode& node, std::size_t index, const C
     if (map.has("max_initial_penetration"))
       c.max_initial_penetration = non_negative(map, "max_initial_penetration", 0.0);
     if (auto features = map.get("features")) {
-      if (c.formulation != contact::Formulation::point_line_surface)
+      if (c.formulation != contact::Formulation::point_line_surface &&
+          c.formulation != contact::Formulation::automatic)
         features->error(
-            "'features' applies to 'formulation: point_line_surface' only (this interface uses "
+            "'features' applies to 'formulation: point_line_surface' and 'auto' only (this "
+            "interface uses "
             "'" +
             std::string(contact::name(c.formulation)) + "')");
       const YamlMap fm(*features, {"angle", "vertex_nodes", "edge_nodes", "surface_nodes"},
