@@ -14,11 +14,14 @@ every step:
     the tangential components vanish (1e-8 of the normal force);
   * slave and master contact forces balance (1e-10 relative);
   * Newton converges quadratically: the order from the last three residuals above round-off of
-    the first contact step is above 1.6 (measured 1.84; the later steps reach round-off in
+    the first contact step is above 1.6 (measured 1.64 condensed; the later steps reach round-off in
     three iterations, 2 -> 1e-6 -> 3e-10, too few for an order, and report r_k+1 / r_k^2 as the
     constant of quadratic convergence); no cutback.
 
-  python3 check.py MORTISE OUT
+  python3 check.py MORTISE OUT [INPUT]
+
+INPUT: the input file (default: edge_to_edge_parallel.yaml next to this script;
+edge_to_edge_parallel_opposite.yaml is the variant with one face on each side).
 """
 import base64
 import json
@@ -90,12 +93,12 @@ def order(r):
 
 
 def main(argv):
-    if len(argv) != 3:
+    if len(argv) not in (3, 4):
         sys.exit(__doc__)
     mortise, out = argv[1], argv[2]
     here = os.path.dirname(os.path.abspath(__file__))
-    subprocess.run([mortise, "run", os.path.join(here, "edge_to_edge_parallel.yaml"), "-o", out],
-                   check=True, stdout=subprocess.DEVNULL)
+    source = argv[3] if len(argv) == 4 else os.path.join(here, "edge_to_edge_parallel.yaml")
+    subprocess.run([mortise, "run", source, "-o", out], check=True, stdout=subprocess.DEVNULL)
     with open(os.path.join(out, "summary.json")) as f:
         summary = json.load(f)
     failures = []

@@ -698,5 +698,38 @@ TEST(ParallelEdges, SurfaceNodesGetNoRowsAcrossTheRidge) {
   EXPECT_EQ(line_rows, 2);
 }
 
+// The same ridges with the slave rims that leave the edge at its vertex x = 1.5 (over the master)
+// as feature segments: their line-to-segment rows come from the master faces on their own side
+// only. The master face across the ridge overlaps them only where the edge has passed the ridge
+// (a sliver as wide as the penetration), a degenerate copy of the edge's constraint that made
+// the one-face-per-side variant of the parallel example cycle (the across-ridge rule, now also
+// for the faces' other feature segments).
+TEST(ParallelEdges, RimsLeavingAVertexGetNoRowsAcrossTheRidge) {
+  Patch p = make_ridges(0.0, -0.01, 0.0);
+  ContactSurfaces& s = p.surfaces;
+  const Index ns = s.n_slave();
+  // Slave node 4 * row + i (global = local here); the vertex at row 1, i = 3 is node 7.
+  for (Index rim : {Index{3}, Index{11}}) {
+    LineSegment seg;
+    seg.nodes = {s.slave_local(7), s.slave_local(rim), -1};
+    s.segments.push_back(seg);
+    s.node_class[s.slave_local(rim)] = 2;
+  }
+  assign_face_targets(s, p.x);
+  const std::vector<char> none(ns, 0);
+  const std::vector<Vec3> no_z(ns, Vec3::Zero());
+  const std::vector<Vec3> axes(ns, Vec3::UnitX());
+  const ContactGeometry g = evaluate_contact(s, p.x, no_z, none, axes, options_for(s));
+  // Master node 12 + 4 * row + i: row 0 (y = -1) and row 2 (y = +1) are on the two sides.
+  for (const auto& [rim, other_side_row] : {std::pair<Index, int>{3, 2}, {11, 0}}) {
+    const Index j = s.slave_local(rim);
+    for (RowMatrix::InnerIterator it(g.M, j); it; ++it) {
+      const Index master = s.master_nodes[it.col()];
+      EXPECT_FALSE(master >= 12 + 4 * other_side_row && master < 12 + 4 * other_side_row + 4)
+          << "rim node " << rim << " couples to master node " << master << " across the ridge";
+    }
+  }
+}
+
 }  // namespace
 }  // namespace mortise::contact

@@ -1043,6 +1043,30 @@ void add_feature_couplings(const ContactSurfaces& surfaces, std::span<const doub
   }
   const Candidates segment_candidates =
       search(segment_queries, masters, coordinates, options.search_radius);
+  // Across a ridge (across_ridge_pairs): a slave face beside a segment integrated along a master
+  // ridge is not integrated against the master faces leaving the ridge on the other side, and
+  // neither are its other feature segments (a rim leaving the edge at a vertex): such a segment
+  // overlaps those faces only where the edge has passed the ridge, a sliver whose row repeats
+  // the edge's constraint degenerately. Per segment, the master faces to leave out.
+  std::vector<std::vector<Index>> left_out(surfaces.segments.size());
+  if (std::any_of(parallel.begin(), parallel.end(), [](char c) { return c != 0; })) {
+    const std::vector<std::pair<Index, Index>> across =
+        across_ridge_pairs(surfaces, coordinates, options.search_radius);
+    for (std::size_t s = 0; s < surfaces.segments.size(); ++s) {
+      if (parallel[s]) continue;
+      const Index a = surfaces.slave_nodes[surfaces.segments[s].nodes[0]];
+      const Index b = surfaces.slave_nodes[surfaces.segments[s].nodes[1]];
+      for (const auto& [fs, fm] : across) {
+        const mortar::FaceNodes& face = surfaces.slave_faces[fs];
+        bool has_a = false, has_b = false;
+        for (int i = 0; i < fem::n_vertices(face.type); ++i) {
+          has_a = has_a || face.nodes[i] == a;
+          has_b = has_b || face.nodes[i] == b;
+        }
+        if (has_a && has_b) left_out[s].push_back(fm);
+      }
+    }
+  }
   LinePair<double> pair_d;
   LinePair<AD> pair_ad;
   for (std::size_t s = 0; s < surfaces.segments.size(); ++s) {
@@ -1061,6 +1085,7 @@ void add_feature_couplings(const ContactSurfaces& surfaces, std::span<const doub
       bisector += g.averaged_normal[j];
     }
     for (Index m : segment_candidates.of(static_cast<Index>(s))) {
+      if (std::find(left_out[s].begin(), left_out[s].end(), m) != left_out[s].end()) continue;
       const mortar::FaceNodes& mf = masters[m];
       const mortar::Face<double> face_d = mortar::gather_face(mf, coordinates);
       // Opposing faces only, and not with the whole segment deep behind the face.
