@@ -8,6 +8,11 @@
 //    carries line multipliers, its corners point multipliers, the surface multipliers are
 //    modified next to them). The ratio of the two is the cost of the line and point couplings
 //    on the same surface (issue 10's goal: below 1.2).
+//  * evaluate_faces: the same evaluation for other face types: tri3 (tet4 boxes), quad4 (hex8),
+//    quad8 (hex20) and quad9 (hex27), with (linearize:1, every slave node flagged) and without
+//    (linearize:0: no node flagged and z = 0: D, M and the weighted gaps only) the
+//    linearisation; mortar formulation.
+//    Counter: slave faces per second (tri3: two triangles per cell of the box's top).
 //  * newton_iteration: the contact patch test (examples/contact_patch) refined to about 100k
 //    equations: one InterfaceSystem::assemble (solid + contact, condensed dual multipliers) and
 //    one factorisation + solve of the resulting system, against the factorisation + solve alone.
@@ -15,6 +20,7 @@
 // Run: build/release/bench/contact_bench (one thread for `evaluate`: OMP_NUM_THREADS=1).
 #include <benchmark/benchmark.h>
 
+#include <array>
 #include <vector>
 
 #include "mortise/base/timer.h"
@@ -33,16 +39,20 @@ namespace {
 
 using namespace mortise;
 
-void evaluate(benchmark::State& state) {
-  const int n = static_cast<int>(state.range(0));
+/// An n x n slave surface of `type` cells on a finer, non-matching 1.1 n x 1.1 n master surface,
+/// touching, evaluated with every slave node flagged for linearisation or none.
+void run_evaluate(benchmark::State& state, fem::CellType type, int n,
+                  contact::Formulation formulation, bool linearize) {
   mesh::BoxSpec lower, upper;
   const Index m = static_cast<Index>(n + n / 10);
   lower.divisions = {m, m, 1};
   lower.min = Vec3(-0.05, -0.05, 0.0);
   lower.max = Vec3(1.05, 1.05, 0.1);
+  lower.type = type;
   upper.divisions = {n, n, 1};
   upper.min = Vec3(0, 0, 0.1);
   upper.max = Vec3(1, 1, 0.2);
+  upper.type = type;
   mesh::Mesh mesh;
   mesh::append_mesh(mesh, mesh::generate_box(lower), "lower.");
   mesh::append_mesh(mesh, mesh::generate_box(upper), "upper.");
@@ -51,12 +61,12 @@ void evaluate(benchmark::State& state) {
   contact::ContactSurfaces surfaces = contact::make_contact_surfaces(
       mesh::extract_surface(mesh, *slave).faces, mesh::extract_surface(mesh, *master).faces,
       mortar::MultiplierKind::dual, mesh.coordinates);
-  const auto formulation =
-      state.range(1) == 0 ? contact::Formulation::mortar : contact::Formulation::point_line_surface;
   contact::configure_formulation(surfaces, mesh, formulation, {});
   const Index ns = surfaces.n_slave();
-  const std::vector<Vec3> z(ns, Vec3(0, 0, -1));
-  const std::vector<char> all(ns, 1);
+  // Without linearisation: no node flagged and z = 0 (K_c = z . d(D, M)/du would need the
+  // derivatives): D, M, the weighted gaps and normals only.
+  const std::vector<Vec3> z(ns, linearize ? Vec3(0, 0, -1) : Vec3::Zero());
+  const std::vector<char> flagged(ns, linearize ? 1 : 0);
   const std::vector<Vec3> axes(ns, Vec3::UnitX());
   contact::ContactGeometryOptions options;
   options.points.segment.degree =
@@ -65,7 +75,7 @@ void evaluate(benchmark::State& state) {
   std::size_t entries = 0;
   for (auto _ : state) {
     const contact::ContactGeometry g =
-        contact::evaluate_contact(surfaces, mesh.coordinates, z, all, axes, options);
+        contact::evaluate_contact(surfaces, mesh.coordinates, z, flagged, axes, options);
     entries = g.K_c.size();
     benchmark::DoNotOptimize(g.gap.data());
   }
@@ -75,9 +85,33 @@ void evaluate(benchmark::State& state) {
   state.counters["faces_per_s"] =
       benchmark::Counter(faces, benchmark::Counter::kIsIterationInvariantRate);
 }
+
+void evaluate(benchmark::State& state) {
+  const auto formulation =
+      state.range(1) == 0 ? contact::Formulation::mortar : contact::Formulation::point_line_surface;
+  run_evaluate(state, fem::CellType::hex8, static_cast<int>(state.range(0)), formulation, true);
+}
 BENCHMARK(evaluate)
     ->ArgsProduct({{32, 64, 128}, {0, 1}})
     ->ArgNames({"n", "point_line_surface"})
+    ->Unit(benchmark::kMillisecond);
+
+/// Face types of evaluate_faces (argument `face`): the box cells whose faces they are.
+constexpr std::array<fem::CellType, 4> face_cells = {fem::CellType::tet4, fem::CellType::hex8,
+                                                     fem::CellType::hex20, fem::CellType::hex27};
+
+void evaluate_faces(benchmark::State& state) {
+  static constexpr std::array<const char*, 4> names = {"tri3", "quad4", "quad8", "quad9"};
+  const auto face = static_cast<std::size_t>(state.range(0));
+  state.SetLabel(names[face]);
+  run_evaluate(state, face_cells[face], static_cast<int>(state.range(1)),
+               contact::Formulation::mortar, state.range(2) != 0);
+}
+// face: 0 tri3, 1 quad4, 2 quad8, 3 quad9
+BENCHMARK(evaluate_faces)
+    ->ArgsProduct({{0, 1}, {16, 32, 64}, {0, 1}})
+    ->ArgsProduct({{2, 3}, {4, 8, 16}, {0, 1}})
+    ->ArgNames({"face", "n", "linearize"})
     ->Unit(benchmark::kMillisecond);
 
 void newton_iteration(benchmark::State& state) {
