@@ -3,6 +3,8 @@
 #   make test   install what is missing, build, run the whole test suite (exit code = result)
 #   make install PREFIX=DIR   build the program and copy it to DIR/bin/mortise (default /usr/local)
 #   make fuzz   build the libFuzzer targets (clang, preset "fuzz") and run each for FUZZ_TIME s
+#   make scaling   Mortise against CalculiX on the patch tests (bench/scaling_study.py; installs
+#               CalculiX by scripts/setup_bench.sh); SCALING_ARGS=--quick for small sizes only
 # CI (CI=true in the environment) builds with -Werror through the "ci" preset.
 
 PRESET ?= $(if $(filter true,$(CI)),ci,release)
@@ -13,7 +15,7 @@ DEMO_OUT ?= results/demo
 PREFIX ?= /usr/local
 FUZZ_TIME ?= 30
 
-.PHONY: all setup configure build test demo install asan tsan fuzz bench format clean
+.PHONY: all setup configure build test demo install asan tsan fuzz bench scaling format clean
 
 all: build
 
@@ -64,6 +66,14 @@ fuzz: setup
 
 bench: build
 	@for b in build/release/bench/*_bench; do echo "== $$b"; $$b; done
+
+# Scaling study against CalculiX (docs/performance.md): the full study takes over an hour; it
+# rewrites the generated section of docs/performance.md and docs/img/scaling_study.png.
+SCALING_ARGS ?=
+scaling: configure
+	@bash scripts/setup_bench.sh
+	@cmake --build --preset $(PRESET) -j $(JOBS) --target mortise_app
+	@/usr/bin/python3 bench/scaling_study.py --docs $(SCALING_ARGS)
 
 format:
 	@find src apps tests bench fuzz -name '*.h' -o -name '*.cpp' | xargs clang-format -i
