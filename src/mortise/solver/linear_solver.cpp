@@ -65,6 +65,13 @@ struct LinearSolver::Impl {
     // "CHOLMOD warning: matrix not positive definite" needs print > 1; errors print > 0).
     cholmod.cholmod().print = 0;
     cholmod.cholmod().error_handler = nullptr;
+    // UMFPACK orders with METIS (nested dissection) instead of its default AMD. Its automatic
+    // strategy picks the symmetric one for these nearly symmetric FE patterns (the condensed
+    // contact system: pattern symmetry 0.96) and orders A + A^T; on 3D meshes nested dissection
+    // fills far less: the hex8 contact patch test at 58k equations has 68 M instead of 106 M
+    // entries in L + U, numeric factorisation 8.5 s instead of 18 s, solve 0.45 s instead of
+    // 1.9 s, 1.5 GB instead of 2.2 GB (docs/performance.md, "UMFPACK ordering").
+    umfpack.umfpackControl()(UMFPACK_ORDERING) = UMFPACK_ORDERING_METIS;
   }
 
   void analyze_cholmod(const fem::SparseMatrix& A) {
