@@ -409,6 +409,11 @@ def report(results):
             ks = [fit([(r["equations"], r["phases"].get(p)) for r in ms]) for p in PHASES]
             lines.append("| **k** | " + " | ".join("–" if k is None else f"{k:.2f}" for k in ks) +
                          " | |")
+            big = [r for r in ms if r["equations"] >= 30000]
+            if len(big) >= 2:
+                ks = [fit([(r["equations"], r["phases"].get(p)) for r in big]) for p in PHASES]
+                lines.append("| **k**, ≥ 30k equations | " +
+                             " | ".join("–" if k is None else f"{k:.2f}" for k in ks) + " | |")
             lines.append("")
         k_m = fit([(by[("mortise", case, s)]["equations"], by[("mortise", case, s)]["wall"])
                    for s in rows if by.get(("mortise", case, s), {}).get("status") == "ok"])
@@ -418,9 +423,14 @@ def report(results):
                     for s in rows if by.get(("mortise", case, s), {}).get("status") == "ok"])
         km_c = fit([(by[("calculix", case, s)]["equations"], by[("calculix", case, s)]["peak_mb"])
                     for s in rows if by.get(("calculix", case, s), {}).get("status") == "ok"])
+        kc_m = fit([(by[("mortise", case, s)]["equations"], by[("mortise", case, s)]["cpu"])
+                    for s in rows if by.get(("mortise", case, s), {}).get("status") == "ok"])
+        kc_c = fit([(by[("calculix", case, s)]["equations"], by[("calculix", case, s)]["cpu"])
+                    for s in rows if by.get(("calculix", case, s), {}).get("status") == "ok"])
         f2 = (lambda k: "–" if k is None else f"{k:.2f}")
-        lines += [f"Fitted exponents ({case}): wall time Mortise {f2(k_m)}, CalculiX {f2(k_c)}; "
-                  f"peak memory Mortise {f2(km_m)}, CalculiX {f2(km_c)}.", ""]
+        lines += [f"Fitted exponents ({case}, all sizes): wall time Mortise {f2(k_m)}, CalculiX "
+                  f"{f2(k_c)}; CPU time Mortise {f2(kc_m)}, CalculiX {f2(kc_c)}; peak memory "
+                  f"Mortise {f2(km_m)}, CalculiX {f2(km_c)}.", ""]
     return "\n".join(lines)
 
 
@@ -432,23 +442,24 @@ def plot(results, png):
     except ImportError:
         print("scaling_study: no matplotlib (scripts/setup_bench.sh installs it): no plot")
         return False
-    fig, ax = plt.subplots(figsize=(7, 5))
+    fig, axes = plt.subplots(1, 2, figsize=(12, 5), sharey=True)
     styles = {("mortise", "contact"): ("C0", "o-"), ("mortise", "tying"): ("C0", "s--"),
               ("calculix", "contact"): ("C3", "o-"), ("calculix", "tying"): ("C3", "s--")}
-    for (code, case), (color, st) in styles.items():
-        pts = sorted((r["equations"], r["wall"]) for r in results
-                     if r["code"] == code and r["case"] == case and r.get("status") == "ok")
-        if pts:
-            k = fit(pts)
-            label = f"{'Mortise' if code == 'mortise' else 'CalculiX 2.20'}, {case}"
-            if k is not None:
-                label += f" (∝ n^{k:.2f})"
-            ax.loglog(*zip(*pts), st, color=color, label=label)
-    ax.set_xlabel("equations")
-    ax.set_ylabel("wall time of the run [s], one thread")
-    ax.set_title("Patch tests, hex8, linear elasticity")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend()
+    for ax, key, what in ((axes[0], "wall", "wall time"), (axes[1], "cpu", "CPU time (user + system)")):
+        for (code, case), (color, st) in styles.items():
+            pts = sorted((r["equations"], r[key]) for r in results
+                         if r["code"] == code and r["case"] == case and r.get("status") == "ok")
+            if pts:
+                k = fit(pts)
+                label = f"{'Mortise' if code == 'mortise' else 'CalculiX 2.20'}, {case}"
+                if k is not None:
+                    label += f" (∝ n^{k:.2f})"
+                ax.loglog(*zip(*pts), st, color=color, label=label)
+        ax.set_xlabel("equations")
+        ax.set_ylabel(f"{what} of the run [s], one thread")
+        ax.set_title(f"Patch tests, hex8, linear elasticity: {what}")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend()
     fig.tight_layout()
     os.makedirs(os.path.dirname(png), exist_ok=True)
     fig.savefig(png, dpi=110)
@@ -493,6 +504,9 @@ def main():
     ap.add_argument("--reuse", action="store_true",
                     help="keep results of runs already in --out (results.json) and run only the rest")
     ap.add_argument("--report-only", action="store_true", help="no runs: report --out/results.json")
+    ap.add_argument("--merge", nargs="+", default=[], metavar="RESULTS_JSON",
+                    help="add the runs of these results.json files (of studies run apart, e.g. "
+                    "the cases at the same time) to --out/results.json first")
     ap.add_argument("--docs", action="store_true", help="write the table and the plot into docs/")
     ap.add_argument("--setup", action="store_true",
                     help="run scripts/setup_bench.sh first (CalculiX, GNU time, matplotlib)")
@@ -504,6 +518,14 @@ def main():
     os.makedirs(a.out, exist_ok=True)
     store = os.path.join(a.out, "results.json")
     results = json.load(open(store)) if (a.reuse or a.report_only) and os.path.exists(store) else []
+    for other in a.merge:
+        for r in json.load(open(other)):
+            results = [x for x in results if not (x["code"] == r["code"] and
+                                                  x["case"] == r["case"] and x["s"] == r["s"])]
+            results.append(r)
+    if a.merge:
+        with open(store, "w") as f:
+            json.dump(results, f, indent=1)
     if not a.report_only:
         for tool in (["ccx"] if "calculix" in a.codes else []) + ["/usr/bin/time"]:
             if not shutil.which(tool):
