@@ -427,9 +427,16 @@ def report(results):
                     for s in rows if by.get(("mortise", case, s), {}).get("status") == "ok"])
         kc_c = fit([(by[("calculix", case, s)]["equations"], by[("calculix", case, s)]["cpu"])
                     for s in rows if by.get(("calculix", case, s), {}).get("status") == "ok"])
+        kb_m = fit([(by[("mortise", case, s)]["equations"], by[("mortise", case, s)]["cpu"])
+                    for s in rows if by.get(("mortise", case, s), {}).get("status") == "ok" and
+                    by[("mortise", case, s)]["equations"] >= 30000])
+        kb_c = fit([(by[("calculix", case, s)]["equations"], by[("calculix", case, s)]["cpu"])
+                    for s in rows if by.get(("calculix", case, s), {}).get("status") == "ok" and
+                    by[("calculix", case, s)]["equations"] >= 30000])
         f2 = (lambda k: "–" if k is None else f"{k:.2f}")
         lines += [f"Fitted exponents ({case}, all sizes): wall time Mortise {f2(k_m)}, CalculiX "
-                  f"{f2(k_c)}; CPU time Mortise {f2(kc_m)}, CalculiX {f2(kc_c)}; peak memory "
+                  f"{f2(k_c)}; CPU time Mortise {f2(kc_m)}, CalculiX {f2(kc_c)} (≥ 30k "
+                  f"equations: Mortise {f2(kb_m)}, CalculiX {f2(kb_c)}); peak memory "
                   f"Mortise {f2(km_m)}, CalculiX {f2(km_c)}.", ""]
     return "\n".join(lines)
 
