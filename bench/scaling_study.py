@@ -1,8 +1,8 @@
 #!/usr/bin/python3
 """Scaling study: Mortise against CalculiX on the contact and the mesh-tying patch test.
 
-    python3 bench/scaling_study.py            # full study (about an hour and a half on 2 cores)
-    python3 bench/scaling_study.py --quick    # small sizes only, a couple of minutes
+    python3 bench/scaling_study.py            # full study (about an hour on a busy 2-core machine)
+    python3 bench/scaling_study.py --quick    # s = 1, 1.5, 2 (up to 25k equations), about a minute
     python3 bench/scaling_study.py --sizes 1 2 3 --codes mortise --cases contact
     make scaling                              # setup + release build + full study
 
@@ -28,9 +28,9 @@ points (Mortise: its checks in summary.json; CalculiX: *EL PRINT of S in the .da
 Mortise's phase split (summary.json timings). The growth exponent of each phase is fitted by
 least squares on log(time) against log(equations).
 
-Output: results/scaling/results.json, results/scaling/table.md; with --docs (default for a full
-study) the generated section of docs/performance.md (between the markers) and
-docs/img/scaling_study.png.
+Output: results/scaling/results.json, table.md and scaling_study.png; with --docs (which
+`make scaling` passes) also the generated section of docs/performance.md (between the markers)
+and docs/img/scaling_study.png. CalculiX is skipped above --max-calculix-equations.
 """
 import argparse
 import json
@@ -361,11 +361,13 @@ def report(results):
         if not rows:
             continue
         lines += [f"**{case.capitalize()} patch test** (one thread each; time = wall time of the "
-                  "whole run in seconds (its CPU time, user + system), ratio = CalculiX / Mortise, memory = peak resident set size, its. = Newton iterations "
+                  "whole run in seconds (its CPU time, user + system), ratio = CalculiX / "
+                  "Mortise, memory = peak resident set size, its. = Newton iterations "
                   "(factorisations), error = max over the integration points of "
                   "|σ − σ_exact| (CalculiX: as printed, 7 digits), u error = max relative error "
                   "of u_z on the loaded top):", "",
-                  "| s | equations | Mortise time | CalculiX time | ratio | Mortise memory | "
+                  "| s | equations (CalculiX's count) | Mortise time | CalculiX time | ratio | "
+                  "Mortise memory | "
                   "CalculiX memory | Mortise its. | CalculiX its. | Mortise σ error | "
                   "CalculiX σ error | Mortise u error | CalculiX u error |",
                   "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
@@ -452,7 +454,8 @@ def plot(results, png):
     fig, axes = plt.subplots(1, 2, figsize=(12, 5), sharey=True)
     styles = {("mortise", "contact"): ("C0", "o-"), ("mortise", "tying"): ("C0", "s--"),
               ("calculix", "contact"): ("C3", "o-"), ("calculix", "tying"): ("C3", "s--")}
-    for ax, key, what in ((axes[0], "wall", "wall time"), (axes[1], "cpu", "CPU time (user + system)")):
+    for ax, key, what in ((axes[0], "wall", "wall time"),
+                          (axes[1], "cpu", "CPU time (user + system)")):
         for (code, case), (color, st) in styles.items():
             pts = sorted((r["equations"], r[key]) for r in results
                          if r["code"] == code and r["case"] == case and r.get("status") == "ok")
@@ -481,7 +484,8 @@ def update_docs(table, doc, png_rel, command, machine):
         a, b = text.index(BEGIN), text.index(END) + len(END)
         text = text[:a] + section + text[b:]
     else:
-        text = text.rstrip("\n") + "\n\n## Scaling study against CalculiX (`bench/scaling_study.py`)\n\n" + section + "\n"
+        text = (text.rstrip("\n") + "\n\n## Scaling study against CalculiX "
+                "(`bench/scaling_study.py`)\n\n" + section + "\n")
     with open(doc, "w") as f:
         f.write(text)
 
@@ -499,7 +503,8 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true", help=f"sizes {QUICK_SIZES} only")
     ap.add_argument("--sizes", type=float, nargs="+", help=f"size factors s (default {FULL_SIZES})")
-    ap.add_argument("--cases", nargs="+", default=["contact", "tying"], choices=["contact", "tying"])
+    ap.add_argument("--cases", nargs="+", default=["contact", "tying"],
+                    choices=["contact", "tying"])
     ap.add_argument("--codes", nargs="+", default=["mortise", "calculix"],
                     choices=["mortise", "calculix"])
     ap.add_argument("--max-calculix-equations", type=int, default=140000,
@@ -509,7 +514,7 @@ def main():
     ap.add_argument("--mortise", default=os.path.join(ROOT, "build", "release", "bin", "mortise"))
     ap.add_argument("--timeout", type=float, default=3600, help="seconds per run")
     ap.add_argument("--reuse", action="store_true",
-                    help="keep results of runs already in --out (results.json) and run only the rest")
+                    help="keep the successful runs already in --out (results.json), run the rest")
     ap.add_argument("--report-only", action="store_true", help="no runs: report --out/results.json")
     ap.add_argument("--merge", nargs="+", default=[], metavar="RESULTS_JSON",
                     help="add the runs of these results.json files (of studies run apart, e.g. "
