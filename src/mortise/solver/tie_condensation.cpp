@@ -1,6 +1,9 @@
 #include "mortise/solver/tie_condensation.h"
 
 #include <algorithm>
+#include <cstddef>
+#include <limits>
+#include <vector>
 
 #include "mortise/base/error.h"
 
@@ -79,13 +82,42 @@ void TieCondensation::reduce(const fem::Vector& R_full, fem::Vector& R_reduced) 
 
 namespace {
 
-/// The pattern of A B with values 0 (structural: no cancellation drops an entry).
+/// The pattern of A B with values 0 (structural: no cancellation drops an entry), rows sorted
+/// in each column. Symbolic only: column j is the union of A's columns k over the entries
+/// (k, j) of B (no copies of A and B, no products of values).
 fem::SparseMatrix product_pattern(const fem::SparseMatrix& A, const fem::SparseMatrix& B) {
-  fem::SparseMatrix a = A, b = B;
-  a.coeffs().setOnes();
-  b.coeffs() = b.coeffs().cwiseAbs() + 1.0;
-  fem::SparseMatrix out = a * b;
-  out.makeCompressed();
+  MORTISE_ASSERT(A.isCompressed() && B.isCompressed() && A.cols() == B.rows(),
+                 "product_pattern: compressed, conforming matrices");
+  const Index n = B.cols();
+  const int* a_outer = A.outerIndexPtr();
+  const int* a_inner = A.innerIndexPtr();
+  const int* b_outer = B.outerIndexPtr();
+  const int* b_inner = B.innerIndexPtr();
+  std::vector<int> outer(static_cast<std::size_t>(n) + 1, 0);
+  std::vector<int> inner;
+  inner.reserve(static_cast<std::size_t>(A.nonZeros()) + static_cast<std::size_t>(B.nonZeros()));
+  std::vector<Index> seen(static_cast<std::size_t>(A.rows()), -1);
+  for (Index j = 0; j < n; ++j) {
+    const std::size_t begin = inner.size();
+    for (int q = b_outer[j]; q < b_outer[j + 1]; ++q) {
+      const int k = b_inner[q];
+      for (int p = a_outer[k]; p < a_outer[k + 1]; ++p) {
+        const int i = a_inner[p];
+        if (seen[i] != j) {
+          seen[i] = j;
+          inner.push_back(i);
+        }
+      }
+    }
+    std::sort(inner.begin() + static_cast<std::ptrdiff_t>(begin), inner.end());
+    MORTISE_CHECK(inner.size() <= static_cast<std::size_t>(std::numeric_limits<int>::max()),
+                  "the condensed matrix has more than 2^31 - 1 entries");
+    outer[j + 1] = static_cast<int>(inner.size());
+  }
+  fem::SparseMatrix out(A.rows(), n);
+  out.resizeNonZeros(static_cast<Index>(inner.size()));
+  std::copy(outer.begin(), outer.end(), out.outerIndexPtr());
+  std::copy(inner.begin(), inner.end(), out.innerIndexPtr());
   out.coeffs().setZero();
   return out;
 }
