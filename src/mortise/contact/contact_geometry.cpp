@@ -113,6 +113,14 @@ struct FaceLoopScratch {
   std::array<mortar::Vec3T<mortar::AD>, fem::max_face_nodes> ad_normals;
   std::vector<mortar::PairPoints> kept;
   std::vector<Index> variable_dof;
+  /// The gap rows' normal part, merged per face: the nodes the face's nodal normals depend on
+  /// (first appearance order), per (face node k, derivative block b) its slot, and per slot
+  /// the three summed values of one row.
+  std::vector<Index> normal_nodes;
+  std::vector<int> block_slot;
+  std::vector<int> block_offset;
+  std::vector<double> slot_value;
+  std::vector<char> slot_used;
 };
 
 }  // namespace
@@ -244,8 +252,26 @@ ContactGeometry evaluate_contact(const ContactSurfaces& surfaces,
     ws.ad_points.resize(static_cast<std::size_t>(n_points_max));
     ws.fixed_points.resize(static_cast<std::size_t>(n_points_max));
     FaceLoopOutput& out = outputs[static_cast<std::size_t>(omp_get_thread_num())];
+    // The outputs are reserved once, from the first linearised face's sizes times the chunk's
+    // face count (growing them by doubling copies them and touches twice the memory).
+    const Index chunk = (n_faces + n_threads - 1) / n_threads;
+    Index faces_seen = 0;
+    bool reserved = false;
 #pragma omp for schedule(static)
     for (Index f = 0; f < n_faces; ++f) {
+      if (!reserved && !out.K_c.empty()) {
+        const auto estimate = [&](std::size_t size) {
+          const double per_face = static_cast<double>(size) / static_cast<double>(faces_seen);
+          return static_cast<std::size_t>(1.25 * per_face * static_cast<double>(chunk)) + size;
+        };
+        out.K_c.reserve(estimate(out.K_c.size()));
+        out.dgap.reserve(estimate(out.dgap.size()));
+        out.td.reserve(estimate(out.td.size()));
+        out.tm.reserve(estimate(out.tm.size()));
+        out.gap.reserve(estimate(out.gap.size()));
+        reserved = true;
+      }
+      ++faces_seen;
       try {
         std::span<const mortar::PairPoints> pairs = points.face_pairs(f);
         const auto first =
@@ -354,22 +380,55 @@ ContactGeometry evaluate_contact(const ContactSurfaces& surfaces,
             offset += 3 * mf.n_nodes();
           }
         }
-        // Gap rows of the face's nodes.
+        // Gap rows of the face's nodes. The normal components' part is chained through the
+        // normals' derivative blocks and summed per node before it is written (the normals of
+        // neighbouring face nodes share most of their nodes).
+        bool any_gap_row = false;
+        for (int j = 0; j < n; ++j) any_gap_row = any_gap_row || linearize[local[j]];
+        if (any_gap_row) {
+          ws.normal_nodes.clear();
+          ws.block_slot.clear();
+          ws.block_offset.assign(static_cast<std::size_t>(n) + 1, 0);
+          for (int k = 0; k < n; ++k) {
+            for (const mortar::NormalDerivative& nd : normal_blocks(local[k])) {
+              const auto it = std::find(ws.normal_nodes.begin(), ws.normal_nodes.end(), nd.of);
+              ws.block_slot.push_back(static_cast<int>(it - ws.normal_nodes.begin()));
+              if (it == ws.normal_nodes.end()) ws.normal_nodes.push_back(nd.of);
+            }
+            ws.block_offset[k + 1] = static_cast<int>(ws.block_slot.size());
+          }
+          ws.slot_value.resize(3 * ws.normal_nodes.size());
+          ws.slot_used.resize(ws.normal_nodes.size());
+        }
         for (int j = 0; j < n; ++j) {
           const Index jl = local[j];
           if (!linearize[jl]) continue;
+          std::fill(ws.slot_value.begin(), ws.slot_value.end(), 0.0);
+          std::fill(ws.slot_used.begin(), ws.slot_used.end(), char{0});
           for (int v = 0; v < nv; ++v) {
             const double d = fm.dgap[static_cast<std::size_t>(v) * n + j];
             if (d == 0.0) continue;
             if (v >= 3 * n && v < 6 * n) {  // a normal component of face node k
               const int k = (v - 3 * n) / 3, c = (v - 3 * n) % 3;
-              for (const mortar::NormalDerivative& nd : normal_blocks(local[k]))
+              const std::span<const mortar::NormalDerivative> blocks = normal_blocks(local[k]);
+              for (std::size_t i = 0; i < blocks.size(); ++i) {
+                const int slot = ws.block_slot[ws.block_offset[k] + i];
                 for (int b = 0; b < 3; ++b)
-                  if (nd.block(c, b) != 0.0)
-                    out.dgap.push_back({jl, 3 * nd.of + b, d * nd.block(c, b)});
+                  if (blocks[i].block(c, b) != 0.0) {
+                    ws.slot_value[3 * slot + b] += d * blocks[i].block(c, b);
+                    ws.slot_used[slot] = 1;
+                  }
+              }
             } else {
               out.dgap.push_back({jl, variable_dof[v], d});
             }
+          }
+          for (std::size_t slot = 0; slot < ws.normal_nodes.size(); ++slot) {
+            if (!ws.slot_used[slot]) continue;
+            for (int b = 0; b < 3; ++b)
+              if (ws.slot_value[3 * slot + b] != 0.0)
+                out.dgap.push_back(
+                    {jl, 3 * ws.normal_nodes[slot] + b, ws.slot_value[3 * slot + b]});
           }
         }
         // K_c: slave rows d(D^N^T z) = (dD T^-T)^T z, master rows -(dM)^T z.
@@ -377,6 +436,16 @@ ContactGeometry evaluate_contact(const ContactSurfaces& surfaces,
         const mortar::FaceMatrix<double> Tit =
             transformed ? transformation(sf.type) : mortar::FaceMatrix<double>();
         const int n2 = n * n;
+        // The multiplier components that are not zero on the whole face (the others give no
+        // K_c entries).
+        int components[3];
+        int n_components = 0;
+        for (int a = 0; a < 3; ++a) {
+          bool any = false;
+          for (int j = 0; j < n; ++j) any = any || z[local[j]][a] != 0.0;
+          if (any) components[n_components++] = a;
+        }
+        if (n_components == 0) continue;
         mortar::FaceMatrix<double> dDN;
         for (int v = 0; v < nv; ++v) {
           if (v >= 3 * n && v < 6 * n) continue;  // D and M do not depend on the normals
@@ -388,7 +457,8 @@ ContactGeometry evaluate_contact(const ContactSurfaces& surfaces,
           else
             dDN = dD;
           for (int k = 0; k < n; ++k)
-            for (int a = 0; a < 3; ++a) {
+            for (int ia = 0; ia < n_components; ++ia) {
+              const int a = components[ia];
               double s = 0.0;
               for (int j = 0; j < n; ++j) s += z[local[j]][a] * dDN(j, k);
               if (s != 0.0) out.K_c.emplace_back(3 * sf.nodes[k] + a, col, s);
@@ -399,7 +469,8 @@ ContactGeometry evaluate_contact(const ContactSurfaces& surfaces,
             const Eigen::Map<const mortar::CouplingMatrix<double>> dM(
                 fm.dM[p].data() + static_cast<std::size_t>(v) * n * nmp, n, nmp);
             for (int l = 0; l < nmp; ++l)
-              for (int a = 0; a < 3; ++a) {
+              for (int ia = 0; ia < n_components; ++ia) {
+                const int a = components[ia];
                 double s = 0.0;
                 for (int j = 0; j < n; ++j) s += z[local[j]][a] * dM(j, l);
                 if (s != 0.0) out.K_c.emplace_back(3 * mf.nodes[l] + a, col, -s);
@@ -420,15 +491,30 @@ ContactGeometry evaluate_contact(const ContactSurfaces& surfaces,
       n_tm += o.tm.size();
       n_kc += o.K_c.size();
     }
+    // The first thread's buffers become the outputs (no copy; one thread: no copy at all).
+    td = std::move(outputs[0].td);
+    tm = std::move(outputs[0].tm);
+    g.K_c = std::move(outputs[0].K_c);
     td.reserve(n_td);
     tm.reserve(n_tm);
     g.K_c.reserve(n_kc);
-    for (FaceLoopOutput& o : outputs) {
+    std::vector<std::size_t> row_entries(static_cast<std::size_t>(ns), 0);
+    for (const FaceLoopOutput& o : outputs)
+      for (const FaceLoopOutput::GapEntry& e : o.dgap) ++row_entries[e.row];
+    for (Index j = 0; j < ns; ++j)
+      if (row_entries[j] > 0) {
+        g.dgap[j].dof.reserve(row_entries[j]);
+        g.dgap[j].value.reserve(row_entries[j]);
+      }
+    for (std::size_t t = 0; t < outputs.size(); ++t) {
+      FaceLoopOutput& o = outputs[t];
       g.linearized_faces += o.linearized_faces;
       for (const auto& [j, v] : o.gap) g.gap[j] += v;
-      td.insert(td.end(), o.td.begin(), o.td.end());
-      tm.insert(tm.end(), o.tm.begin(), o.tm.end());
-      g.K_c.insert(g.K_c.end(), o.K_c.begin(), o.K_c.end());
+      if (t > 0) {
+        td.insert(td.end(), o.td.begin(), o.td.end());
+        tm.insert(tm.end(), o.tm.begin(), o.tm.end());
+        g.K_c.insert(g.K_c.end(), o.K_c.begin(), o.K_c.end());
+      }
       for (const FaceLoopOutput::GapEntry& e : o.dgap) g.dgap[e.row].add(e.dof, e.value);
       o = FaceLoopOutput{};
     }
