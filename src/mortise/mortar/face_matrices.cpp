@@ -86,7 +86,8 @@ void face_matrices(fem::CellType type, std::span<const PairIntegrals<double>> pa
                    NodeMask removed, double face_area, const FaceMatricesOptions& options,
                    FaceMatrices& out, std::span<const double> node_integrals) {
   const int n = fem::n_nodes(type);
-  std::vector<int> master_nodes;
+  thread_local std::vector<int> master_nodes;  // scratch, reused (no allocation per face)
+  master_nodes.clear();
   for (const auto& p : pairs) master_nodes.push_back(static_cast<int>(p.R.cols()));
   const bool with_gap = !pairs.empty() && pairs[0].S.size() > 0;
   zero_outputs(n, master_nodes, with_gap, out);
@@ -125,7 +126,11 @@ void face_matrices(fem::CellType type, std::span<const PairIntegrals<AD>> pairs,
   const bool with_gap = !pairs.empty() && pairs[0].S.size() > 0;
   zero_outputs(n, master_nodes, with_gap, out);
   // The face's variable space: slave x, slave normals, then each pair's master x.
-  std::vector<int> master_offset(pairs.size());
+  // Scratch reused from face to face (no allocation per face once grown).
+  thread_local std::vector<int> master_offset;
+  thread_local std::vector<double> dQ, dS;
+  thread_local std::vector<CouplingMatrix<double>> R;
+  master_offset.resize(pairs.size());
   int n_variables = 6 * n;
   for (std::size_t p = 0; p < pairs.size(); ++p) {
     master_offset[p] = n_variables;
@@ -141,8 +146,8 @@ void face_matrices(fem::CellType type, std::span<const PairIntegrals<AD>> pairs,
   const int n2 = n * n;
   Matrix Q = Matrix::Zero(n, n);
   FaceVector<double> S = FaceVector<double>::Zero(n);
-  std::vector<double> dQ(static_cast<std::size_t>(n_variables) * n2, 0.0);
-  std::vector<double> dS(static_cast<std::size_t>(n_variables) * n, 0.0);
+  dQ.assign(static_cast<std::size_t>(n_variables) * n2, 0.0);
+  dS.assign(static_cast<std::size_t>(n_variables) * n, 0.0);
   for (std::size_t p = 0; p < pairs.size(); ++p) {
     const PairIntegrals<AD>& pi = pairs[p];
     for (int k = 0; k < n; ++k)
@@ -176,7 +181,7 @@ void face_matrices(fem::CellType type, std::span<const PairIntegrals<AD>> pairs,
   out.A = W * A;
   out.D = out.A * Q;
   if (options.kind == MultiplierKind::dual) clean_dual_diagonal(removed, out.D);
-  std::vector<CouplingMatrix<double>> R(pairs.size());
+  R.resize(pairs.size());
   for (std::size_t p = 0; p < pairs.size(); ++p) {
     R[p].resize(n, master_nodes[p]);
     for (int l = 0; l < master_nodes[p]; ++l)
@@ -193,14 +198,27 @@ void face_matrices(fem::CellType type, std::span<const PairIntegrals<AD>> pairs,
     out.dM[p].assign(static_cast<std::size_t>(n_variables) * n * master_nodes[p], 0.0);
   if (with_gap) out.dgap.assign(static_cast<std::size_t>(n_variables) * n, 0.0);
   const bool dual = options.kind == MultiplierKind::dual;
+  const bool w_identity = W.isIdentity(0.0);  // nothing removed: skip the products with W
   Matrix dA(n, n), dQv(n, n), dX(n, n);
   for (int v = 0; v < n_variables; ++v) {
+    if (v >= 3 * n && v < 6 * n) {
+      // A slave normal: Q and R (hence A, D and M) do not depend on it, only the gap does.
+      if (with_gap) {
+        Eigen::Map<FaceVector<double>> dg(out.dgap.data() + static_cast<std::size_t>(v) * n, n);
+        dg = out.A *
+             Eigen::Map<const FaceVector<double>>(dS.data() + static_cast<std::size_t>(v) * n, n);
+      }
+      continue;
+    }
     dQv = Eigen::Map<const Matrix>(dQ.data() + static_cast<std::size_t>(v) * n2, n, n);
     const bool q_moves = dQv.cwiseAbs().maxCoeff() != 0.0;
     if (dual && q_moves) {
-      dA = (W *
-            ((dQv * FaceVector<double>::Ones(n)).asDiagonal() * Matrix::Identity(n, n) - A * dQv)) *
-           Q_inverse;
+      const Matrix inner =
+          (dQv * FaceVector<double>::Ones(n)).asDiagonal() * Matrix::Identity(n, n) - A * dQv;
+      if (w_identity)
+        dA = inner * Q_inverse;
+      else
+        dA = (W * inner) * Q_inverse;
     } else {
       dA.setZero();
     }
