@@ -137,6 +137,87 @@ TEST(Derivatives, LinearDistortedFaces) {
   check_pair(CellType::quad4, CellType::tri3);
 }
 
+void check_linear_points(const Face<double>& slave, const Face<double>& master,
+                         const SegmentOptions& options,
+                         const std::vector<MortarPoint<AD>>& ad_points, int n, SegmentStatus status,
+                         std::span<const MortarPoint<double>> known);
+
+/// integrate_pair_linear (points' derivatives by hand) against integrate_pair in AD (checked
+/// against finite differences above), on the same distorted (warped, non-parallelogram) faces.
+void check_linear_pair(CellType slave_type, CellType master_type) {
+  SCOPED_TRACE(std::string(fem::name(slave_type)) + " / " + std::string(fem::name(master_type)));
+  const Face<double> slave = make_face(slave_type, false, 3);
+  const Face<double> master = make_face(master_type, true, 7);
+  const SegmentOptions options;
+  const int capacity = max_points(options, slave_type, master_type);
+  const int n_s = slave.n_nodes();
+  const int n_d = 3 * (n_s + master.n_nodes());
+  std::vector<MortarPoint<AD>> ad_points(capacity);
+  SegmentStatus status;
+  const int n = integrate_pair(seed_face(slave, 0, n_d), seed_face(master, 3 * n_s, n_d), options,
+                               std::span(ad_points), &status);
+  ASSERT_EQ(status, SegmentStatus::ok);
+  ASSERT_GT(n, 20);
+  // Without the value pass's points, with them, and with them shifted by one point (wrong
+  // guesses: the Newton iterations must take over).
+  std::vector<MortarPoint<double>> values(capacity);
+  ASSERT_EQ(integrate_pair(slave, master, options, std::span(values)), n);
+  const std::span<const MortarPoint<double>> known(values.data(), static_cast<std::size_t>(n));
+  for (int variant = 0; variant < 3; ++variant) {
+    SCOPED_TRACE("variant " + std::to_string(variant));
+    check_linear_points(slave, master, options, ad_points, n, status,
+                        variant == 0   ? std::span<const MortarPoint<double>>()
+                        : variant == 1 ? known
+                                       : known.subspan(1));
+  }
+}
+
+void check_linear_points(const Face<double>& slave, const Face<double>& master,
+                         const SegmentOptions& options,
+                         const std::vector<MortarPoint<AD>>& ad_points, int n, SegmentStatus status,
+                         std::span<const MortarPoint<double>> known) {
+  const int capacity = static_cast<int>(ad_points.size());
+  const int n_s = slave.n_nodes();
+  const int n_d = 3 * (n_s + master.n_nodes());
+  std::vector<MortarPoint<AD24>> points(capacity);
+  SegmentStatus linear_status;
+  ASSERT_EQ(integrate_pair_linear(seed_face_fixed<linear_pair_derivatives>(slave, 0),
+                                  seed_face_fixed<linear_pair_derivatives>(master, 3 * n_s),
+                                  options, std::span(points), &linear_status, known),
+            n);
+  EXPECT_EQ(linear_status, status);
+  double worst = 0.0;
+  for (int q = 0; q < n; ++q) {
+    const AD* expected[5] = {&ad_points[q].xi_slave[0], &ad_points[q].xi_slave[1],
+                             &ad_points[q].xi_master[0], &ad_points[q].xi_master[1],
+                             &ad_points[q].weight};
+    const AD24* got[5] = {&points[q].xi_slave[0], &points[q].xi_slave[1], &points[q].xi_master[0],
+                          &points[q].xi_master[1], &points[q].weight};
+    for (int c = 0; c < 5; ++c) {
+      EXPECT_NEAR(got[c]->value(), expected[c]->value(), 1e-14) << "point " << q << " " << c;
+      double scale = 0.0, err = 0.0;
+      for (int k = 0; k < n_d; ++k) {
+        scale = std::max(scale, std::abs(derivative(*expected[c], k)));
+        err = std::max(err, std::abs(got[c]->derivatives()[k] - derivative(*expected[c], k)));
+      }
+      for (int k = n_d; k < linear_pair_derivatives; ++k) EXPECT_EQ(got[c]->derivatives()[k], 0.0);
+      worst = std::max(worst, err / scale);
+      EXPECT_LT(err / scale, 1e-12) << "point " << q << " quantity " << c;
+    }
+  }
+  std::printf(
+      "  %s/%s linear (%zu known points): %d points, worst relative difference to AD %.2e\n",
+      std::string(fem::name(slave.type)).c_str(), std::string(fem::name(master.type)).c_str(),
+      known.size(), n, worst);
+}
+
+TEST(Derivatives, LinearPairByHandEqualsAD) {
+  check_linear_pair(CellType::quad4, CellType::quad4);
+  check_linear_pair(CellType::tri3, CellType::quad4);
+  check_linear_pair(CellType::quad4, CellType::tri3);
+  check_linear_pair(CellType::tri3, CellType::tri3);
+}
+
 TEST(Derivatives, CurvedQuadraticFaces) {
   check_pair(CellType::quad8, CellType::quad9);
   check_pair(CellType::quad9, CellType::tri6);

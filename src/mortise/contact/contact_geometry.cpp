@@ -249,8 +249,10 @@ ContactGeometry evaluate_contact(const ContactSurfaces& surfaces,
 #pragma omp parallel num_threads(n_threads)
   {
     FaceLoopScratch ws;
-    ws.ad_points.resize(static_cast<std::size_t>(n_points_max));
-    ws.fixed_points.resize(static_cast<std::size_t>(n_points_max));
+    // The dynamic-AD point buffer (large: 81 derivatives per scalar) only when a quadratic face
+    // needs it; the fixed-size one for the largest linear pair (quad4 on quad4).
+    ws.fixed_points.resize(static_cast<std::size_t>(
+        mortar::max_points(options.points.segment, fem::CellType::quad4, fem::CellType::quad4)));
     FaceLoopOutput& out = outputs[static_cast<std::size_t>(omp_get_thread_num())];
     // The outputs are reserved once, from the first linearised face's sizes times the chunk's
     // face count (growing them by doubling copies them and touches twice the memory).
@@ -324,8 +326,9 @@ ContactGeometry evaluate_contact(const ContactSurfaces& surfaces,
                   mortar::seed_face_fixed<mortar::linear_pair_derivatives>(slave, 0);
               const mortar::Face<mortar::AD24> m_fx =
                   mortar::seed_face_fixed<mortar::linear_pair_derivatives>(master, 3 * n);
-              const int n_points = mortar::integrate_pair(s_fx, m_fx, options.points.segment,
-                                                          std::span(ws.fixed_points));
+              const int n_points = mortar::integrate_pair_linear(s_fx, m_fx, options.points.segment,
+                                                                 std::span(ws.fixed_points),
+                                                                 nullptr, pairs[p].points);
               mortar::pair_integrals_linear(s_fx, m_fx, surfaces.kind,
                                             std::span<const mortar::MortarPoint<mortar::AD24>>(
                                                 ws.fixed_points.data(), n_points),
@@ -333,6 +336,7 @@ ContactGeometry evaluate_contact(const ContactSurfaces& surfaces,
                                             ws.linearized[p]);
               continue;
             }
+            if (ws.ad_points.empty()) ws.ad_points.resize(static_cast<std::size_t>(n_points_max));
             const int n_d = 3 * (2 * n + mf.n_nodes());
             const mortar::Face<mortar::AD> s_ad = mortar::seed_face(slave, 0, n_d);
             const mortar::Face<mortar::AD> m_ad = mortar::seed_face(master, 3 * n, n_d);

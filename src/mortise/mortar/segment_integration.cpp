@@ -256,6 +256,195 @@ int integrate_pair(const Face<T>& slave, const Face<T>& master, const SegmentOpt
   return n_points;
 }
 
+namespace {
+
+using Der24 = Eigen::Matrix<double, linear_pair_derivatives, 1>;
+
+/// Projection of the point p (derivatives dp) along d (derivatives dd) onto the linear face f
+/// whose coordinates are variables offset + 3 i + c: the values by project_along's Newton
+/// iteration plus one correction step, the derivatives by the implicit function theorem: with
+/// r = x(xi) - p - alpha d = 0 and J = [a1 a2 -d],
+///   [dxi; dalpha] = J^-1 (dp + alpha dd) - J^-1 sum_i N_i(xi) dX_i.
+/// `xi` holds the guess (double values) on entry. `known` (or null): the parameters of a
+/// converged projection of this point (the value pass's); when one Newton step from them moves
+/// them by less than 1e-12 they are used (that step gives alpha exactly, r being linear in it)
+/// and the iteration is skipped; otherwise the Newton iteration starts from `xi`.
+bool project_linear(const Face<double>& f, int offset, const Vec3& p, const Der24* dp,
+                    const Vec3& d, const Der24* dd, const ProjectionOptions& options,
+                    const double* known, AD24* xi) {
+  double s[2];
+  double a = 0.0;
+  Vec3 x, a1, a2;
+  Mat3 J;
+  Mat3 Jinv;
+  const auto jacobian_inverse = [&]() {
+    face_point_tangents(f, s, x, a1, a2);
+    J.col(0) = a1;
+    J.col(1) = a2;
+    J.col(2) = -d;
+    Jinv = J.inverse();
+  };
+  bool from_known = false;
+  if (known != nullptr) {
+    s[0] = known[0];
+    s[1] = known[1];
+    jacobian_inverse();
+    const Vec3 delta = Jinv * Vec3(x - p);
+    if (std::abs(delta[0]) + std::abs(delta[1]) < 1e-12) {
+      s[0] -= delta[0];
+      s[1] -= delta[1];
+      a = -delta[2];
+      from_known = true;
+    }
+  }
+  if (!from_known) {
+    s[0] = xi[0].value();
+    s[1] = xi[1].value();
+    a = 0.0;
+    if (project_along(f, p, d, s, a, options) != ProjectionStatus::converged) return false;
+    jacobian_inverse();
+    // One more Newton step in double (value change ~ round-off).
+    const Vec3 delta = Jinv * Vec3(x - a * d - p);
+    s[0] -= delta[0];
+    s[1] -= delta[1];
+  }
+  double N[4];
+  fem::shape_values(f.type, s, N);
+  const Der24 h0 = dp[0] + a * dd[0];
+  const Der24 h1 = dp[1] + a * dd[1];
+  const Der24 h2 = dp[2] + a * dd[2];
+  for (int m = 0; m < 2; ++m) {
+    xi[m].value() = s[m];
+    Der24& dx = xi[m].derivatives();
+    dx = Jinv(m, 0) * h0 + Jinv(m, 1) * h1 + Jinv(m, 2) * h2;
+    for (int i = 0; i < f.n_nodes(); ++i)
+      for (int c = 0; c < 3; ++c) dx[offset + 3 * i + c] -= Jinv(m, c) * N[i];
+  }
+  return true;
+}
+
+}  // namespace
+
+int integrate_pair_linear(const Face<AD24>& slave, const Face<AD24>& master,
+                          const SegmentOptions& options, std::span<MortarPoint<AD24>> out,
+                          SegmentStatus* status, std::span<const MortarPoint<double>> known) {
+  MORTISE_ASSERT(fem::order(slave.type) == 1 && fem::order(master.type) == 1 &&
+                     is_mortar_face_type(slave.type) && is_mortar_face_type(master.type),
+                 "integrate_pair_linear: linear faces only");
+  const fem::QuadratureRule& rule = fem::quadrature(fem::Shape::triangle, options.degree);
+  const int n_q = rule.n_points();
+  const Face<double> slave_v = face_values(slave);
+  const Face<double> master_v = face_values(master);
+  const int ns = slave.n_nodes();
+  const bool quad_slave = slave.type == fem::CellType::quad4;
+  int n_points = 0;
+  bool projection_failed = false;
+  std::array<CellTriangle<AD24>, max_polygon_vertices> triangles;
+  auto cell = [&](const AuxiliaryPlane<AD24>& plane, const Polygon2<AD24>& polygon,
+                  const SubFace<AD24>& slave_sub, const SubFace<AD24>& master_sub) {
+    const int n_t = triangulate(polygon, std::span<CellTriangle<AD24>>(triangles));
+    double guess_s[2];
+    double guess_m[2];
+    sub_face_centre_parameters(slave_sub, guess_s);
+    sub_face_centre_parameters(master_sub, guess_m);
+    const Vec3 n0 = vec_values(plane.normal);
+    const Der24 dn0[3] = {plane.normal[0].derivatives(), plane.normal[1].derivatives(),
+                          plane.normal[2].derivatives()};
+    for (int t = 0; t < n_t; ++t) {
+      if (n_points + n_q > static_cast<int>(out.size())) return SegmentStatus::buffer_too_small;
+      // The triangle's vertices in 3D: a Gauss point is their barycentric combination.
+      Vec3T<AD24> P[3];
+      for (int k = 0; k < 3; ++k) {
+        const AD24 uv[2] = {triangles[t].u[k], triangles[t].v[k]};
+        P[k] = plane_point(plane, uv);
+      }
+      const double area = triangles[t].area.value();
+      const Der24& darea = triangles[t].area.derivatives();
+      for (int q = 0; q < n_q; ++q) {
+        MortarPoint<AD24>& mp = out[n_points];
+        const double r = rule.points[2 * q];
+        const double s = rule.points[2 * q + 1];
+        const double l[3] = {1.0 - r - s, r, s};
+        Vec3 p;
+        Der24 dp[3];
+        for (int c = 0; c < 3; ++c) {
+          p[c] = l[0] * P[0][c].value() + l[1] * P[1][c].value() + l[2] * P[2][c].value();
+          dp[c] = l[0] * P[0][c].derivatives() + l[1] * P[1][c].derivatives() +
+                  l[2] * P[2][c].derivatives();
+        }
+        const double w_rule = 2.0 * rule.weights[q];
+        mp.xi_slave[0].value() = guess_s[0];
+        mp.xi_slave[1].value() = guess_s[1];
+        const MortarPoint<double>* known_point =
+            n_points < static_cast<int>(known.size()) ? &known[n_points] : nullptr;
+        if (!project_linear(slave_v, 0, p, dp, n0, dn0, options.projection,
+                            known_point != nullptr ? known_point->xi_slave : nullptr,
+                            mp.xi_slave)) {
+          projection_failed = true;
+          continue;
+        }
+        mp.xi_master[0].value() = guess_m[0];
+        mp.xi_master[1].value() = guess_m[1];
+        if (!project_linear(master_v, 3 * ns, p, dp, n0, dn0, options.projection,
+                            known_point != nullptr ? known_point->xi_master : nullptr,
+                            mp.xi_master)) {
+          projection_failed = true;
+          continue;
+        }
+        for (int c = 0; c < 2; ++c) {
+          guess_s[c] = mp.xi_slave[c].value();
+          guess_m[c] = mp.xi_master[c].value();
+        }
+        if (!quad_slave) {
+          mp.weight.value() = w_rule * area;
+          mp.weight.derivatives() = w_rule * darea;
+          ++n_points;
+          continue;
+        }
+        // Plane area -> slave surface area: w / |cos|, cos = m . n0 with m = a1 x a2 / |a1 x a2|
+        // the slave unit normal at xi_s. d cos = q . dn + m . dn0, q = (n0 - m (m . n0)) / |n|,
+        // dn = da1 x a2 + a1 x da2; on quad4 a1 depends on xi_2 and a2 on xi_1, both through
+        // w = (x0 - x1 + x2 - x3) / 4 (zero on parallelograms).
+        const double xs[2] = {mp.xi_slave[0].value(), mp.xi_slave[1].value()};
+        Vec3 x, a1, a2;
+        face_point_tangents(slave_v, xs, x, a1, a2);
+        const Vec3 nn = a1.cross(a2);
+        const double length = nn.norm();
+        const Vec3 m = nn / length;
+        const double cosine = m.dot(n0);
+        if (!(std::abs(cosine) > 1e-3)) {
+          projection_failed = true;
+          continue;
+        }
+        const Vec3 qv = (n0 - m * cosine) / length;
+        const Vec3 c1 = a2.cross(qv);  // d cos / d a1
+        const Vec3 c2 = qv.cross(a1);  // d cos / d a2
+        const Vec3 warp = 0.25 * (slave_v.x[0] - slave_v.x[1] + slave_v.x[2] - slave_v.x[3]);
+        Der24 dcos = m[0] * dn0[0] + m[1] * dn0[1] + m[2] * dn0[2] +
+                     c1.dot(warp) * mp.xi_slave[1].derivatives() +
+                     c2.dot(warp) * mp.xi_slave[0].derivatives();
+        double dN[8];
+        fem::shape_gradients(slave.type, xs, dN);
+        for (int i = 0; i < 4; ++i)
+          for (int c = 0; c < 3; ++c) dcos[3 * i + c] += c1[c] * dN[2 * i] + c2[c] * dN[2 * i + 1];
+        const double w0 = w_rule * area;
+        const double abs_cos = std::abs(cosine);
+        const double sign = cosine > 0.0 ? 1.0 : -1.0;
+        mp.weight.value() = w0 / abs_cos;
+        mp.weight.derivatives() =
+            (w_rule / abs_cos) * darea - (w0 * sign / (cosine * cosine)) * dcos;
+        ++n_points;
+      }
+    }
+    return SegmentStatus::ok;
+  };
+  SegmentStatus s = for_each_cell(slave, master, options, cell);
+  if (s == SegmentStatus::ok && projection_failed) s = SegmentStatus::projection_failed;
+  if (s == SegmentStatus::ok && n_points == 0) s = SegmentStatus::no_overlap;
+  if (status != nullptr) *status = s;
+  return n_points;
+}
+
 double overlap_area(const Face<double>& slave, const Face<double>& master,
                     const SegmentOptions& options) {
   double area = 0.0;

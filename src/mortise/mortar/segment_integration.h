@@ -78,6 +78,21 @@ template <typename T>
 int integrate_pair(const Face<T>& slave, const Face<T>& master, const SegmentOptions& options,
                    std::span<MortarPoint<T>> out, SegmentStatus* status = nullptr);
 
+/// The same for a pair of linear faces (tri3, quad4) seeded with fixed-size derivatives
+/// (seed_face_fixed: slave at 0, master at 3 n_s): the plane, clipping and cell triangles are
+/// computed in AD24 as in integrate_pair, but each point's derivatives are written out by hand
+/// (the point on the plane as the barycentric combination of its triangle's vertices, the
+/// parameters by the implicit function theorem of the converged projections, the slave normal's
+/// cosine for quad4 in closed form), with no derivative arithmetic per Newton step. Equal to
+/// integrate_pair<AD24> to round-off, with the same statuses. `known`: optionally the points
+/// of the same pair from integrate_pair<double> (the value pass), whose parameters then replace
+/// the projections' Newton iterations where they are converged for the point of the same index
+/// (a point order that differs only costs the iterations).
+int integrate_pair_linear(const Face<AD24>& slave, const Face<AD24>& master,
+                          const SegmentOptions& options, std::span<MortarPoint<AD24>> out,
+                          SegmentStatus* status = nullptr,
+                          std::span<const MortarPoint<double>> known = {});
+
 /// Area of the overlap of the pair on the auxiliary planes (sum over sub-face pairs).
 double overlap_area(const Face<double>& slave, const Face<double>& master,
                     const SegmentOptions& options = {});
