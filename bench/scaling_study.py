@@ -104,8 +104,10 @@ def mortise_yaml(case, s):
         y += ("  - {set: upper.zmax, components: [x, y], value: 0}\n"
               "loads:\n  - {type: pressure, side_set: upper.zmax, value: 1.0, follower: false}\n"
               "  - {type: pressure, side_set: lower.free_top, value: 1.0, follower: false}\n"
+              # Surface-to-surface mortar, as CalculiX's (the default, auto, would give the
+              # slave block's rim point and line multipliers).
               "interfaces:\n  - {name: contact, type: contact, slave: upper.zmin, "
-              "master: lower.zmax}\n")
+              "master: lower.zmax, formulation: mortar}\n")
     else:
         y += ("loads:\n  - {type: pressure, side_set: upper.zmax, value: 1.0, follower: false}\n"
               "interfaces:\n  - {name: tie, type: tying, slave: upper.zmin, master: lower.zmax, "
