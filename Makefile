@@ -51,11 +51,12 @@ asan: setup
 
 # ThreadSanitizer on the threaded loops (assembly, stress recovery, sparsity, mesh checks), with
 # more threads than cores; clang + libomp + Archer (the tsan presets).
-TSAN_TESTS := tsan_canary problem_solid_model_test problem_stress_strain_test fem_sparsity_test mesh_validate_test
+TSAN_TESTS := tsan_canary problem_solid_model_test problem_stress_strain_test fem_sparsity_test mesh_validate_test \
+  contact_contact_geometry_test
 tsan: setup
 	@cmake --preset tsan >/dev/null
 	@cmake --build --preset tsan -j $(JOBS) --target $(TSAN_TESTS)
-	@ctest --preset tsan -R "ThreadSanitizer|SolidModel|Recovery|Sparsity|Validate"
+	@ctest --preset tsan -R "ThreadSanitizer|SolidModel|Recovery|Sparsity|Validate|ContactGeometryThreads"
 
 # libFuzzer targets of the readers (docs/reliability.md, "Coverage-guided fuzzing"): FUZZ_TIME
 # seconds per target; fails on a crash, a leak, undefined behaviour or an input that takes over 20 s.

@@ -135,7 +135,7 @@ loads:
   - {type: pressure, side_set: upper.zmax, value: 1.0}
   - {type: pressure, side_set: lower.free_top, value: 1.0}
 interfaces:
-  - {name: contact, type: contact, slave: upper.zmin, master: lower.zmax}
+  - {name: contact, type: contact, slave: upper.zmin, master: lower.zmax, formulation: mortar}
 )";
   const input::ProblemConfig config = input::parse_problem(yaml, "contact_bench");
   const mesh::Mesh mesh = problem::build_mesh(config);

@@ -37,6 +37,9 @@ foreach(src ${MORTISE_TEST_SOURCES})
   target_link_libraries(${target} PRIVATE GTest::gtest GTest::gtest_main GTest::gmock
     mortise_gmsh mortise_exodus yaml-cpp)
   file(READ ${src} test_text)
+  if(test_text MATCHES "#include <omp.h>")  # a test that sets the thread count itself
+    target_link_libraries(${target} PRIVATE OpenMP::OpenMP_CXX)
+  endif()
   if(test_text MATCHES "#include \"support/")
     target_link_libraries(${target} PRIVATE mortise_test_support)
   endif()

@@ -6,8 +6,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
+#include <utility>
+
+#include <omp.h>
 
 #include "../mortar/test_surfaces.h"
 
@@ -183,6 +187,59 @@ INSTANTIATE_TEST_SUITE_P(
              std::string(fem::name(param_info.param.master)) + "_" +
              std::string(mortar::name(param_info.param.kind));
     });
+
+// The face loop runs in parallel (static chunks, per-thread outputs merged in face order): the
+// result must be the serial one bit for bit, whatever the thread count. 12 x 12 quad4 and tri3
+// faces (the loop is threaded from 64 faces), every node linearised, random multipliers. Also
+// run under ThreadSanitizer (make tsan).
+TEST(ContactGeometryThreads, IdenticalForAnyThreadCount) {
+  for (const auto& [slave, master] :
+       {std::pair{CellType::quad4, CellType::quad4}, std::pair{CellType::tri3, CellType::quad4}}) {
+    const Patch p = make_patch(slave, master, 12, 13, 0.02, 0.01, mortar::MultiplierKind::dual);
+    const Index ns = p.surfaces.n_slave();
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> d(-1.0, 1.0);
+    std::vector<Vec3> z(ns);
+    for (Vec3& v : z) v = Vec3(0.1 * d(rng), 0.1 * d(rng), -1.0 + 0.2 * d(rng));
+    const std::vector<char> all(ns, 1);
+    const int threads = omp_get_max_threads();
+    omp_set_num_threads(1);
+    const ContactGeometry serial =
+        evaluate_contact(p.surfaces, p.x, z, all, axes_of(p), options_for(p.surfaces));
+    omp_set_num_threads(std::max(3, threads));
+    const ContactGeometry parallel =
+        evaluate_contact(p.surfaces, p.x, z, all, axes_of(p), options_for(p.surfaces));
+    omp_set_num_threads(threads);
+    ASSERT_GT(serial.linearized_faces, 64);
+    EXPECT_EQ(serial.linearized_faces, parallel.linearized_faces);
+    EXPECT_EQ(serial.D, parallel.D);
+    EXPECT_EQ(serial.gap, parallel.gap);
+    const auto same_matrix = [](const RowMatrix& a, const RowMatrix& b) {
+      if (a.rows() != b.rows() || a.cols() != b.cols() || a.nonZeros() != b.nonZeros())
+        return false;
+      for (Index r = 0; r < a.outerSize(); ++r) {
+        RowMatrix::InnerIterator ia(a, r), ib(b, r);
+        for (; ia && ib; ++ia, ++ib)
+          if (ia.col() != ib.col() || ia.value() != ib.value()) return false;
+        if (ia || ib) return false;
+      }
+      return true;
+    };
+    EXPECT_TRUE(same_matrix(serial.D_matrix, parallel.D_matrix));
+    EXPECT_TRUE(same_matrix(serial.M, parallel.M));
+    for (Index j = 0; j < ns; ++j) {
+      EXPECT_EQ(serial.dgap[j].dof, parallel.dgap[j].dof) << "slave node " << j;
+      EXPECT_EQ(serial.dgap[j].value, parallel.dgap[j].value) << "slave node " << j;
+    }
+    ASSERT_EQ(serial.K_c.size(), parallel.K_c.size());
+    ASSERT_GT(serial.K_c.size(), 0u);
+    for (std::size_t k = 0; k < serial.K_c.size(); ++k) {
+      ASSERT_EQ(serial.K_c[k].row(), parallel.K_c[k].row()) << "triplet " << k;
+      ASSERT_EQ(serial.K_c[k].col(), parallel.K_c[k].col()) << "triplet " << k;
+      ASSERT_EQ(serial.K_c[k].value(), parallel.K_c[k].value()) << "triplet " << k;
+    }
+  }
+}
 
 }  // namespace
 }  // namespace mortise::contact
