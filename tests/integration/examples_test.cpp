@@ -64,6 +64,14 @@ void run_example(const std::string& param, std::optional<contact::Formulation> f
       if (i.contains("formulation")) {
         EXPECT_EQ(i["formulation"], std::string(contact::name(*formulation)));
       }
+  // The default formulation (auto) as docs/contact.md says: point, line and surface multipliers
+  // where the slave has feature edges (the patch tests' block rims), mortar where its only
+  // feature edges lie on symmetry planes (Hertz) or every slave node is held in y (ironing).
+  if (!formulation && (dir == "contact_patch" || name == "hertz" || name == "ironing"))
+    for (const auto& i : summary["interfaces"])
+      if (i.contains("formulation")) {
+        EXPECT_EQ(i["formulation"], dir == "contact_patch" ? "point_line_surface" : "mortar");
+      }
   // Contact: the semi-smooth Newton method converges quadratically once the active set has
   // settled (consistent linearisation). Order p = log(r2/r1) / log(r1/r0) from the last three
   // residuals of the last step clearly above its round-off floor (10x the smallest residual);
