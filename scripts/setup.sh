@@ -8,30 +8,11 @@ set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 blas_package=libopenblas0-pthread  # also listed in packages.txt
 
-sudo_cmd=()
-need_root() {
-  if [ "$(id -u)" -ne 0 ] && [ ${#sudo_cmd[@]} -eq 0 ]; then
-    command -v sudo >/dev/null || { echo "setup: need root (or sudo) to $1" >&2; exit 1; }
-    sudo_cmd=(sudo)
-  fi
-}
+# shellcheck source=apt_packages.sh
+source "$here/apt_packages.sh"
 
 mapfile -t wanted < <(grep -v '^\s*#' "$here/packages.txt" | sed 's/\s.*//' | grep -v '^$')
-missing=()
-for p in "${wanted[@]}"; do
-  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
-    missing+=("$p")
-  fi
-done
-if [ ${#missing[@]} -eq 0 ]; then
-  echo "setup: all ${#wanted[@]} packages present"
-else
-  echo "setup: installing ${#missing[@]} missing packages: ${missing[*]}"
-  need_root "install packages"
-  export DEBIAN_FRONTEND=noninteractive
-  "${sudo_cmd[@]}" apt-get update -qq
-  "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
-fi
+install_missing setup "${wanted[@]}"
 
 # Select the OpenBLAS alternatives explicitly, all three: Debian picks each by priority on its
 # own ("auto" mode), so another BLAS installed later could take over some of them (a mix of
@@ -47,7 +28,7 @@ for lib in libblas.so.3 liblapack.so.3 libopenblas.so.0; do
     sed -n 's/^Value: //p')"
   if [ "$current" != "$target" ]; then
     echo "setup: selecting $target for $alternative (was: ${current:-none})"
-    need_root "select the BLAS with update-alternatives"
+    need_root setup "select the BLAS with update-alternatives"
     "${sudo_cmd[@]}" update-alternatives --set "$alternative" "$target"
   fi
 done
