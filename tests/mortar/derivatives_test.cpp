@@ -60,6 +60,24 @@ Face<double> make_face(CellType type, bool master, unsigned seed) {
   return f;
 }
 
+/// The points of one pair in AD over the slave's then the master's coordinates.
+struct AdRun {
+  std::vector<MortarPoint<AD>> points;
+  int n = 0;
+  SegmentStatus status = SegmentStatus::ok;
+};
+
+AdRun integrate_ad(const Face<double>& slave, const Face<double>& master,
+                   const SegmentOptions& options) {
+  const int n_s = slave.n_nodes();
+  const int n_d = 3 * (n_s + master.n_nodes());
+  AdRun run;
+  run.points.resize(static_cast<std::size_t>(max_points(options, slave.type, master.type)));
+  run.n = integrate_pair(seed_face(slave, 0, n_d), seed_face(master, 3 * n_s, n_d), options,
+                         std::span(run.points), &run.status);
+  return run;
+}
+
 void check_pair(CellType slave_type, CellType master_type) {
   SCOPED_TRACE(std::string(fem::name(slave_type)) + " / " + std::string(fem::name(master_type)));
   const Face<double> slave = make_face(slave_type, false, 3);
@@ -69,12 +87,11 @@ void check_pair(CellType slave_type, CellType master_type) {
   const int n_s = slave.n_nodes();
   const int n_d = 3 * (n_s + master.n_nodes());
 
-  std::vector<MortarPoint<AD>> ad_points(capacity);
-  SegmentStatus status;
-  const int n = integrate_pair(seed_face(slave, 0, n_d), seed_face(master, 3 * n_s, n_d), options,
-                               std::span(ad_points), &status);
-  ASSERT_EQ(status, SegmentStatus::ok);
-  ASSERT_GT(n, 20);
+  const AdRun ad = integrate_ad(slave, master, options);
+  ASSERT_EQ(ad.status, SegmentStatus::ok);
+  ASSERT_GT(ad.n, 20);
+  const std::vector<MortarPoint<AD>>& ad_points = ad.points;
+  const int n = ad.n;
 
   // values of the AD run equal the double run
   std::vector<MortarPoint<double>> points(capacity);
@@ -140,41 +157,6 @@ TEST(Derivatives, LinearDistortedFaces) {
 void check_linear_points(const Face<double>& slave, const Face<double>& master,
                          const SegmentOptions& options,
                          const std::vector<MortarPoint<AD>>& ad_points, int n, SegmentStatus status,
-                         std::span<const MortarPoint<double>> known);
-
-/// integrate_pair_linear (points' derivatives by hand) against integrate_pair in AD (checked
-/// against finite differences above), on the same distorted (warped, non-parallelogram) faces.
-void check_linear_pair(CellType slave_type, CellType master_type) {
-  SCOPED_TRACE(std::string(fem::name(slave_type)) + " / " + std::string(fem::name(master_type)));
-  const Face<double> slave = make_face(slave_type, false, 3);
-  const Face<double> master = make_face(master_type, true, 7);
-  const SegmentOptions options;
-  const int capacity = max_points(options, slave_type, master_type);
-  const int n_s = slave.n_nodes();
-  const int n_d = 3 * (n_s + master.n_nodes());
-  std::vector<MortarPoint<AD>> ad_points(capacity);
-  SegmentStatus status;
-  const int n = integrate_pair(seed_face(slave, 0, n_d), seed_face(master, 3 * n_s, n_d), options,
-                               std::span(ad_points), &status);
-  ASSERT_EQ(status, SegmentStatus::ok);
-  ASSERT_GT(n, 20);
-  // Without the value pass's points, with them, and with them shifted by one point (wrong
-  // guesses: the Newton iterations must take over).
-  std::vector<MortarPoint<double>> values(capacity);
-  ASSERT_EQ(integrate_pair(slave, master, options, std::span(values)), n);
-  const std::span<const MortarPoint<double>> known(values.data(), static_cast<std::size_t>(n));
-  for (int variant = 0; variant < 3; ++variant) {
-    SCOPED_TRACE("variant " + std::to_string(variant));
-    check_linear_points(slave, master, options, ad_points, n, status,
-                        variant == 0   ? std::span<const MortarPoint<double>>()
-                        : variant == 1 ? known
-                                       : known.subspan(1));
-  }
-}
-
-void check_linear_points(const Face<double>& slave, const Face<double>& master,
-                         const SegmentOptions& options,
-                         const std::vector<MortarPoint<AD>>& ad_points, int n, SegmentStatus status,
                          std::span<const MortarPoint<double>> known) {
   const int capacity = static_cast<int>(ad_points.size());
   const int n_s = slave.n_nodes();
@@ -209,6 +191,31 @@ void check_linear_points(const Face<double>& slave, const Face<double>& master,
       "  %s/%s linear (%zu known points): %d points, worst relative difference to AD %.2e\n",
       std::string(fem::name(slave.type)).c_str(), std::string(fem::name(master.type)).c_str(),
       known.size(), n, worst);
+}
+
+/// integrate_pair_linear (points' derivatives by hand) against integrate_pair in AD (checked
+/// against finite differences above), on the same distorted (warped, non-parallelogram) faces.
+void check_linear_pair(CellType slave_type, CellType master_type) {
+  SCOPED_TRACE(std::string(fem::name(slave_type)) + " / " + std::string(fem::name(master_type)));
+  const Face<double> slave = make_face(slave_type, false, 3);
+  const Face<double> master = make_face(master_type, true, 7);
+  const SegmentOptions options;
+  const AdRun ad = integrate_ad(slave, master, options);
+  ASSERT_EQ(ad.status, SegmentStatus::ok);
+  ASSERT_GT(ad.n, 20);
+  const int n = ad.n;
+  // Without the value pass's points, with them, and with them shifted by one point (wrong
+  // guesses: the Newton iterations must take over).
+  std::vector<MortarPoint<double>> values(ad.points.size());
+  ASSERT_EQ(integrate_pair(slave, master, options, std::span(values)), n);
+  const std::span<const MortarPoint<double>> known(values.data(), static_cast<std::size_t>(n));
+  for (int variant = 0; variant < 3; ++variant) {
+    SCOPED_TRACE("variant " + std::to_string(variant));
+    check_linear_points(slave, master, options, ad.points, n, ad.status,
+                        variant == 0   ? std::span<const MortarPoint<double>>()
+                        : variant == 1 ? known
+                                       : known.subspan(1));
+  }
 }
 
 TEST(Derivatives, LinearPairByHandEqualsAD) {
