@@ -18,7 +18,6 @@
 #include "../mortar/test_surfaces.h"
 #include "mortise/fem/quadrature.h"
 #include "mortise/mesh/topology.h"
-#include "mortise/mortar/multiplier_basis.h"
 
 namespace mortise::contact {
 namespace {
@@ -345,19 +344,7 @@ TEST_P(FeatureCouplingCase, ExactOnFlatPatches) {
       // whose nodes are all line or point nodes (their traction goes to a neighbouring surface
       // node, assign_face_targets): column sums of D = int N_k at every slave node. Exact on
       // affine (tri3) faces; on distorted quad4 the cells' rule is not exact for the inverse map.
-      std::vector<double> integral(static_cast<std::size_t>(ns), 0.0);
-      for (const mortar::FaceNodes& f : s.slave_faces) {
-        std::vector<double> xf;
-        for (Index n : f.node_ids()) xf.insert(xf.end(), &p.x[3 * n], &p.x[3 * n] + 3);
-        const fem::QuadratureRule& face_rule = mortar::face_rule(f.type);
-        std::array<double, fem::max_face_nodes> N{};
-        for (int q = 0; q < face_rule.n_points(); ++q) {
-          const double* xi = face_rule.points.data() + 2 * q;
-          fem::shape_values(f.type, xi, N.data());
-          const double w = face_rule.weights[q] * mortar::face_jacobian<double>(f.type, xf, xi);
-          for (int i = 0; i < f.n_nodes(); ++i) integral[s.slave_local(f.nodes[i])] += w * N[i];
-        }
-      }
+      const std::vector<double> integral = tributary_areas(s, p.x);
       std::vector<double> column(static_cast<std::size_t>(ns), 0.0);
       for (Index j = 0; j < ns; ++j)
         for (RowMatrix::InnerIterator it(g.D_matrix, j); it; ++it) column[it.col()] += it.value();

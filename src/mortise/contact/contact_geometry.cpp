@@ -8,6 +8,7 @@
 #include "mortise/contact/feature_coupling.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -165,6 +166,26 @@ ContactSurfaces make_contact_surfaces(std::vector<mortar::FaceNodes> slave_faces
   s.h = count ? sum / count : 1.0;
   s.node_class.assign(s.slave_nodes.size(), static_cast<unsigned char>(MultiplierClass::surface));
   return s;
+}
+
+std::vector<double> tributary_areas(const ContactSurfaces& surfaces,
+                                    std::span<const double> coordinates) {
+  std::vector<double> out(static_cast<std::size_t>(surfaces.n_slave()), 0.0);
+  for (const mortar::FaceNodes& f : surfaces.slave_faces) {
+    std::array<double, 3 * fem::max_face_nodes> xf{};
+    for (int i = 0; i < f.n_nodes(); ++i)
+      for (int c = 0; c < 3; ++c) xf[3 * i + c] = coordinates[3 * f.nodes[i] + c];
+    const std::span<const double> x(xf.data(), static_cast<std::size_t>(3 * f.n_nodes()));
+    const fem::QuadratureRule& rule = mortar::face_rule(f.type);
+    std::array<double, fem::max_face_nodes> N{};
+    for (int q = 0; q < rule.n_points(); ++q) {
+      const double* xi = rule.points.data() + 2 * q;
+      fem::shape_values(f.type, xi, N.data());
+      const double w = rule.weights[q] * mortar::face_jacobian<double>(f.type, x, xi);
+      for (int i = 0; i < f.n_nodes(); ++i) out[surfaces.slave_local(f.nodes[i])] += w * N[i];
+    }
+  }
+  return out;
 }
 
 ContactGeometry evaluate_contact(const ContactSurfaces& surfaces,

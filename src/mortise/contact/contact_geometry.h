@@ -91,6 +91,11 @@ ContactSurfaces make_contact_surfaces(std::vector<mortar::FaceNodes> slave_faces
                                       mortar::MultiplierKind kind,
                                       std::span<const double> coordinates);
 
+/// Per local slave node: its tributary area int N_k dA over the slave faces at `coordinates` (3
+/// per mesh node), each face with its own rule (mortar::face_rule).
+std::vector<double> tributary_areas(const ContactSurfaces& surfaces,
+                                    std::span<const double> coordinates);
+
 struct ContactGeometryOptions {
   mortar::InterfacePointsOptions points;  ///< search (radius as `search.gap`), segment rule
   double sliver_fraction = 1e-6;

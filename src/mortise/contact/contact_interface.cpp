@@ -90,22 +90,7 @@ ContactInterface::ContactInterface(const mesh::Mesh& mesh, const ContactSpec& sp
     const int c = surfaces_.node_class[j];
     c_node_[j] = c_n_ * (c == 3 ? h * h : c == 2 ? h : 1.0);
   }
-  // Tributary areas int N_k dA (reference configuration).
-  tributary_.assign(ns, 0.0);
-  for (const mortar::FaceNodes& f : surfaces_.slave_faces) {
-    std::vector<double> xf;
-    for (Index n : f.node_ids())
-      xf.insert(xf.end(), &mesh.coordinates[3 * n], &mesh.coordinates[3 * n] + 3);
-    const fem::QuadratureRule& rule = mortar::face_rule(f.type);
-    std::array<double, fem::max_face_nodes> N{};
-    for (int q = 0; q < rule.n_points(); ++q) {
-      const double* xi = rule.points.data() + 2 * q;
-      fem::shape_values(f.type, xi, N.data());
-      const double w = rule.weights[q] * mortar::face_jacobian<double>(f.type, xf, xi);
-      for (int i = 0; i < f.n_nodes(); ++i)
-        tributary_[surfaces_.slave_local(f.nodes[i])] += w * N[i];
-    }
-  }
+  tributary_ = tributary_areas(surfaces_, mesh.coordinates);  // reference configuration
   initial_gap_ = spec.settings.initial_active_gap.value_or(1e-6 * h);
   const double radius = spec.settings.search_radius.value_or(h);
   const double max_penetration = spec.settings.max_initial_penetration.value_or(0.1 * h);
