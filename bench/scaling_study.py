@@ -419,24 +419,16 @@ def report(results):
                 lines.append("| **k**, ≥ 30k equations | " +
                              " | ".join("–" if k is None else f"{k:.2f}" for k in ks) + " | |")
             lines.append("")
-        k_m = fit([(by[("mortise", case, s)]["equations"], by[("mortise", case, s)]["wall"])
-                   for s in rows if by.get(("mortise", case, s), {}).get("status") == "ok"])
-        k_c = fit([(by[("calculix", case, s)]["equations"], by[("calculix", case, s)]["wall"])
-                   for s in rows if by.get(("calculix", case, s), {}).get("status") == "ok"])
-        km_m = fit([(by[("mortise", case, s)]["equations"], by[("mortise", case, s)]["peak_mb"])
-                    for s in rows if by.get(("mortise", case, s), {}).get("status") == "ok"])
-        km_c = fit([(by[("calculix", case, s)]["equations"], by[("calculix", case, s)]["peak_mb"])
-                    for s in rows if by.get(("calculix", case, s), {}).get("status") == "ok"])
-        kc_m = fit([(by[("mortise", case, s)]["equations"], by[("mortise", case, s)]["cpu"])
-                    for s in rows if by.get(("mortise", case, s), {}).get("status") == "ok"])
-        kc_c = fit([(by[("calculix", case, s)]["equations"], by[("calculix", case, s)]["cpu"])
-                    for s in rows if by.get(("calculix", case, s), {}).get("status") == "ok"])
-        kb_m = fit([(by[("mortise", case, s)]["equations"], by[("mortise", case, s)]["cpu"])
-                    for s in rows if by.get(("mortise", case, s), {}).get("status") == "ok" and
-                    by[("mortise", case, s)]["equations"] >= 30000])
-        kb_c = fit([(by[("calculix", case, s)]["equations"], by[("calculix", case, s)]["cpu"])
-                    for s in rows if by.get(("calculix", case, s), {}).get("status") == "ok" and
-                    by[("calculix", case, s)]["equations"] >= 30000])
+        def exponent(code, key, min_equations=0):
+            """Fitted growth exponent of `key` over the successful runs of `code`."""
+            ok = [by[(code, case, s)] for s in rows
+                  if by.get((code, case, s), {}).get("status") == "ok"]
+            return fit([(r["equations"], r[key]) for r in ok if r["equations"] >= min_equations])
+
+        k_m, k_c = exponent("mortise", "wall"), exponent("calculix", "wall")
+        km_m, km_c = exponent("mortise", "peak_mb"), exponent("calculix", "peak_mb")
+        kc_m, kc_c = exponent("mortise", "cpu"), exponent("calculix", "cpu")
+        kb_m, kb_c = exponent("mortise", "cpu", 30000), exponent("calculix", "cpu", 30000)
         f2 = (lambda k: "–" if k is None else f"{k:.2f}")
         lines += [f"Fitted exponents ({case}, all sizes): wall time Mortise {f2(k_m)}, CalculiX "
                   f"{f2(k_c)}; CPU time Mortise {f2(kc_m)}, CalculiX {f2(kc_c)} (≥ 30k "
