@@ -553,8 +553,8 @@ ContactGeometry evaluate_contact(const ContactSurfaces& surfaces,
     FeatureCouplingOptions feature_options;
     feature_options.search_radius = options.points.search.gap;
     feature_options.sliver_fraction = options.sliver_fraction;
-    add_feature_couplings(surfaces, coordinates, z, linearize, reference_axes, feature_options, g,
-                          tf, tm);
+    add_feature_couplings(surfaces, coordinates, z, linearize, reference_axes, feature_options,
+                          across, g, tf, tm);
   }
   g.D_matrix.resize(ns, ns);
   g.D_matrix.setFromTriplets(td.begin(), td.end());

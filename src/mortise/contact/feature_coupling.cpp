@@ -928,7 +928,8 @@ static void add_edge_couplings(const ContactSurfaces& surfaces, std::span<const 
 void add_feature_couplings(const ContactSurfaces& surfaces, std::span<const double> coordinates,
                            std::span<const Vec3> z, std::span<const char> linearize,
                            std::span<const Vec3> reference_axes,
-                           const FeatureCouplingOptions& options, ContactGeometry& g,
+                           const FeatureCouplingOptions& options,
+                           std::span<const std::pair<Index, Index>> across, ContactGeometry& g,
                            std::vector<Triplet>& td, std::vector<Triplet>& tm) {
   const Index ns = surfaces.n_slave();
   const auto& masters = surfaces.master_faces;
@@ -1049,9 +1050,7 @@ void add_feature_couplings(const ContactSurfaces& surfaces, std::span<const doub
   // overlaps those faces only where the edge has passed the ridge, a sliver whose row repeats
   // the edge's constraint degenerately. Per segment, the master faces to leave out.
   std::vector<std::vector<Index>> left_out(surfaces.segments.size());
-  if (std::any_of(parallel.begin(), parallel.end(), [](char c) { return c != 0; })) {
-    const std::vector<std::pair<Index, Index>> across =
-        across_ridge_pairs(surfaces, coordinates, options.search_radius);
+  if (!across.empty()) {
     for (std::size_t s = 0; s < surfaces.segments.size(); ++s) {
       if (parallel[s]) continue;
       const Index a = surfaces.slave_nodes[surfaces.segments[s].nodes[0]];

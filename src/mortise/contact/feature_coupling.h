@@ -73,10 +73,13 @@ struct FeatureCouplingOptions {
 /// Adds the point-to-segment rows of the slave nodes flagged in `point_nodes` and the
 /// line-to-segment rows of the segments in `surfaces.feature_edges` to `g`. Triplets of D_feature
 /// and M (local numbering) are appended to `td`, `tm`; the caller builds the matrices.
+/// `across`: across_ridge_pairs of this configuration (the slave faces' other feature segments
+/// are not integrated against those master faces either).
 void add_feature_couplings(const ContactSurfaces& surfaces, std::span<const double> coordinates,
                            std::span<const Vec3> z, std::span<const char> linearize,
                            std::span<const Vec3> reference_axes,
-                           const FeatureCouplingOptions& options, ContactGeometry& g,
+                           const FeatureCouplingOptions& options,
+                           std::span<const std::pair<Index, Index>> across, ContactGeometry& g,
                            std::vector<Triplet>& td, std::vector<Triplet>& tm);
 
 }  // namespace mortise::contact
