@@ -18,6 +18,9 @@ option(MORTISE_BUILD_BENCH "Build the benchmarks" ON)
 # libFuzzer targets of the readers (fuzz/), built with clang: the library components they need
 # and the targets only (no program, no tests), instrumented with -fsanitize=fuzzer,address,undefined.
 option(MORTISE_FUZZ "Build the libFuzzer targets (clang; the preset `fuzz`)" OFF)
+# PETSc (with MPI) for the linear solvers mumps, gamg and hypre (solver/petsc_solver.h). Debian's
+# libpetsc-real-dev, installed by scripts/setup.sh. OFF: those solvers give a clear error.
+option(MORTISE_WITH_PETSC "Build the PETSc linear solvers (MUMPS, GAMG, hypre)" ON)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)

@@ -35,6 +35,22 @@ add_library(mortise_exodus INTERFACE)
 target_include_directories(mortise_exodus SYSTEM INTERFACE ${EXODUS_INCLUDE_DIR})
 target_link_libraries(mortise_exodus INTERFACE ${EXODUS_LIBRARY} netCDF::netcdf)
 
+# PETSc 3.18 (Debian: libpetsc-real-dev, with OpenMPI, MUMPS, hypre): pkg-config, no CMake
+# config; its headers include mpi.h, which pkg-config does not point to, so MPI is found too.
+add_library(mortise_petsc INTERFACE)
+if(MORTISE_WITH_PETSC)
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(PETSC REQUIRED IMPORTED_TARGET petsc)
+  set(MPI_CXX_SKIP_MPICXX ON)  # the C API only, not OpenMPI's deprecated C++ bindings
+  find_package(MPI REQUIRED COMPONENTS CXX)
+  target_link_libraries(mortise_petsc INTERFACE PkgConfig::PETSC MPI::MPI_CXX)
+  target_compile_definitions(mortise_petsc INTERFACE MORTISE_HAVE_PETSC=1)
+  message(STATUS "PETSc ${PETSC_VERSION}: linear solvers mumps, gamg, hypre")
+else()
+  target_compile_definitions(mortise_petsc INTERFACE MORTISE_HAVE_PETSC=0)
+  message(STATUS "PETSc: off (MORTISE_WITH_PETSC=OFF)")
+endif()
+
 if(MORTISE_BUILD_TESTS AND NOT MORTISE_FUZZ)
   find_package(GTest REQUIRED)
 endif()

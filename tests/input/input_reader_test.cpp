@@ -216,7 +216,7 @@ TEST(InputReader, CompleteInputRoundTripsIntoTheExpectedValues) {
   EXPECT_EQ(c.solver.newton.residual_rel, 1e-8);
   EXPECT_EQ(c.solver.newton.increment_abs, 1e-11);
   EXPECT_EQ(c.solver.newton.increment_rel, 1e-7);
-  EXPECT_EQ(c.solver.linear, solver::LinearSolverKind::umfpack);
+  EXPECT_EQ(c.solver.linear.kind, solver::LinearSolverKind::umfpack);
   EXPECT_EQ(c.solver.threads, 2);
 
   EXPECT_EQ(c.output.directory, fs::absolute(dir / "out" / "run1").lexically_normal());
@@ -276,7 +276,7 @@ TEST(InputReader, DefaultsOfAMinimalInput) {
   EXPECT_EQ(c.steps.max_cutbacks, 5);
   const SolverConfig defaults;
   EXPECT_EQ(c.solver.newton.max_iterations, defaults.newton.max_iterations);
-  EXPECT_EQ(c.solver.linear, solver::LinearSolverKind::automatic);
+  EXPECT_EQ(c.solver.linear.kind, solver::LinearSolverKind::automatic);
   EXPECT_EQ(c.output.directory, fs::absolute("results").lexically_normal());
   EXPECT_TRUE(c.output.vtu);
 }

@@ -19,6 +19,7 @@
 #include "mortise/output/exodus_readback.h"
 #include "mortise/output/pvd_writer.h"
 #include "mortise/problem/run.h"
+#include "mortise/solver/linear_solver.h"
 
 namespace mortise {
 namespace {
@@ -35,7 +36,9 @@ std::filesystem::path scratch_dir(const std::string& name) {
 /// Runs an example and asserts its checks, Newton's rate (contact) and its output. "dir" means
 /// examples/dir/dir.yaml, "dir/file" examples/dir/file.yaml. `formulation`: if set, every contact
 /// interface of the example uses it instead of the file's, and the summary must report it.
-void run_example(const std::string& param, std::optional<contact::Formulation> formulation) {
+/// `linear`: if set, the example's linear solver is replaced by it.
+void run_example(const std::string& param, std::optional<contact::Formulation> formulation,
+                 std::optional<solver::LinearSolverKind> linear = std::nullopt) {
   const auto slash = param.find('/');
   const std::string name = slash == std::string::npos ? param : param.substr(slash + 1);
   const std::string dir = slash == std::string::npos ? param : param.substr(0, slash);
@@ -45,9 +48,11 @@ void run_example(const std::string& param, std::optional<contact::Formulation> f
   if (formulation)
     for (auto& i : config.interfaces)
       if (i.kind == input::InterfaceKind::contact) i.contact.formulation = *formulation;
+  if (linear) config.solver.linear.kind = *linear;
   problem::RunOptions options;
   options.output_directory =
-      scratch_dir(formulation ? name + "_" + std::string(contact::name(*formulation)) : name);
+      scratch_dir((formulation ? name + "_" + std::string(contact::name(*formulation)) : name) +
+                  (linear ? "_" + std::string(solver::name(*linear)) : std::string()));
   const problem::RunResult result = problem::run(config, options);
   EXPECT_TRUE(result.completed) << result.failure;
   for (const auto& c : result.checks)
@@ -58,6 +63,10 @@ void run_example(const std::string& param, std::optional<contact::Formulation> f
   std::ifstream in(*options.output_directory / "summary.json");
   const nlohmann::json summary = nlohmann::json::parse(in);
   EXPECT_EQ(summary["status"], "ok");
+  if (linear)
+    for (const auto& step : summary["steps"]) {
+      EXPECT_EQ(step["linear_solver"], solver::name(*linear));
+    }
   EXPECT_EQ(summary["steps"].size(), config.steps.times.size());
   if (formulation)
     for (const auto& i : summary["interfaces"])
@@ -157,6 +166,41 @@ class ExampleMortar : public ::testing::TestWithParam<const char*> {};
 TEST_P(ExampleMortar, RunsAndPassesItsChecks) {
   run_example(GetParam(), contact::Formulation::mortar);
 }
+
+// The PETSc linear solvers (one process) pass the examples' checks: MUMPS everywhere, the
+// AMG-preconditioned Krylov solvers (CG, or GMRES for the non-symmetric condensed contact
+// tangent) on the problems without saddle points.
+class ExamplePetsc
+    : public ::testing::TestWithParam<std::tuple<const char*, solver::LinearSolverKind>> {};
+
+TEST_P(ExamplePetsc, RunsAndPassesItsChecks) {
+  if (!solver::petsc_available()) GTEST_SKIP() << "this build has no PETSc";
+  run_example(std::get<0>(GetParam()), std::nullopt, std::get<1>(GetParam()));
+}
+
+std::string petsc_example_name(
+    const ::testing::TestParamInfo<std::tuple<const char*, solver::LinearSolverKind>>& info) {
+  std::string n = std::get<0>(info.param);
+  for (char& c : n)
+    if (c == '/') c = '_';
+  return n + "_" + std::string(solver::name(std::get<1>(info.param)));
+}
+
+INSTANTIATE_TEST_SUITE_P(Iterative, ExamplePetsc,
+                         ::testing::Combine(::testing::Values("cantilever",
+                                                              "uniaxial_compression_neohooke",
+                                                              "curved_tie/curved_tie_hex20",
+                                                              "contact_patch/contact_patch_hex8",
+                                                              "contact_patch/contact_patch_hex20"),
+                                            ::testing::Values(solver::LinearSolverKind::mumps,
+                                                              solver::LinearSolverKind::gamg,
+                                                              solver::LinearSolverKind::hypre)),
+                         petsc_example_name);
+INSTANTIATE_TEST_SUITE_P(
+    SaddlePoint, ExamplePetsc,
+    ::testing::Combine(::testing::Values("contact_patch/contact_patch_hex8_pls_saddle"),
+                       ::testing::Values(solver::LinearSolverKind::mumps)),
+    petsc_example_name);
 
 INSTANTIATE_TEST_SUITE_P(ContactPatch, ExampleMortar,
                          ::testing::Values("contact_patch/contact_patch_hex8",

@@ -547,6 +547,48 @@ double non_negative(const YamlMap& map, std::string_view key, double fallback) {
   return value;
 }
 
+/// solver.linear: a solver's name, or a mapping {type, rtol, max_iterations, petsc_options}.
+solver::LinearSolverSettings parse_linear_solver(const YamlNode& node) {
+  solver::LinearSolverSettings settings;
+  const auto kind_of = [](const YamlNode& n) {
+    const auto kind = n.as_enum(solver::all_linear_solver_kinds, "linear solver");
+    if (solver::uses_petsc(kind) && !solver::petsc_available())
+      n.error(
+          fmt::format("linear solver '{}' needs PETSc, and this build of Mortise has none "
+                      "(MORTISE_WITH_PETSC=OFF, or PETSc was not found); use auto, cholmod or "
+                      "umfpack",
+                      name(kind)));
+    return kind;
+  };
+  if (!node.is_map()) {
+    settings.kind = kind_of(node);
+    return settings;
+  }
+  const YamlMap map(node, {"type", "rtol", "max_iterations", "petsc_options"},
+                    "linear solver settings");
+  settings.kind = kind_of(map.required("type"));
+  for (const char* key : {"rtol", "max_iterations"})
+    if (map.has(key) && !solver::is_iterative(settings.kind))
+      map.get(key)->error(
+          fmt::format("'{}' applies to the iterative solvers (gamg, hypre) only, "
+                      "not to '{}'",
+                      key, name(settings.kind)));
+  if (map.has("petsc_options") && !solver::uses_petsc(settings.kind))
+    map.get("petsc_options")
+        ->error(fmt::format("'petsc_options' applies to the PETSc solvers (mumps, gamg, hypre) "
+                            "only, not to '{}'",
+                            name(settings.kind)));
+  settings.rtol = map.get_double("rtol", settings.rtol);
+  if (!(settings.rtol > 0.0 && settings.rtol < 1.0))
+    map.get("rtol")->error(fmt::format("rtol must lie in (0, 1), got {}", settings.rtol));
+  settings.max_iterations = map.get_int("max_iterations", settings.max_iterations);
+  if (settings.max_iterations < 1)
+    map.get("max_iterations")
+        ->error(fmt::format("max_iterations must be at least 1, got {}", settings.max_iterations));
+  settings.petsc_options = map.get_string("petsc_options", "");
+  return settings;
+}
+
 SolverConfig parse_solver(const YamlNode& node) {
   const YamlMap map(node, {"newton", "linear", "threads"}, "solver settings");
   SolverConfig solver;
@@ -575,8 +617,7 @@ SolverConfig parse_solver(const YamlNode& node) {
                               "at least 1e-12",
                               n.increment_rel));
   }
-  if (auto linear = map.get("linear"))
-    solver.linear = linear->as_enum(solver::all_linear_solver_kinds, "linear solver");
+  if (auto linear = map.get("linear")) solver.linear = parse_linear_solver(*linear);
   solver.threads = map.get_int("threads", 0);
   if (solver.threads < 0)
     map.get("threads")->error(

@@ -187,7 +187,7 @@ struct StepsConfig {
 
 struct SolverConfig {
   solver::NewtonSettings newton;
-  solver::LinearSolverKind linear = solver::LinearSolverKind::automatic;
+  solver::LinearSolverSettings linear;
   int threads = 0;  ///< 0 = all cores
 };
 

@@ -454,6 +454,58 @@ void InterfaceSystem::prescribed(double t, solver::PrescribedDofs& out) const {
   // reduced indices increase with the full ones: the order stays sorted
 }
 
+solver::NearNullSpace InterfaceSystem::near_null_space() const {
+  // The six rigid-body modes of the whole mesh on its reference configuration: translations,
+  // and rotations about the axes through the centroid scaled by the RMS radius (every mode a
+  // displacement of order 1).
+  const Index n_nodes = mesh_.n_nodes();
+  Vec3 centroid = Vec3::Zero();
+  for (Index i = 0; i < n_nodes; ++i) centroid += mesh_.node(i);
+  if (n_nodes > 0) centroid /= static_cast<double>(n_nodes);
+  double radius2 = 0;
+  for (Index i = 0; i < n_nodes; ++i) radius2 += (mesh_.node(i) - centroid).squaredNorm();
+  const double radius = n_nodes > 0 ? std::sqrt(radius2 / static_cast<double>(n_nodes)) : 1.0;
+  const double scale = radius > 0 ? 1.0 / radius : 1.0;
+  const bool reduced = condensation_.n_full() == 3 * n_nodes;
+  solver::NearNullSpace space;
+  for (int mode = 0; mode < 6; ++mode) {
+    fem::Vector full = fem::Vector::Zero(3 * n_nodes);
+    for (Index i = 0; i < n_nodes; ++i) {
+      Vec3 u = Vec3::Zero();
+      if (mode < 3) {
+        u[mode] = 1.0;
+      } else {
+        Vec3 axis = Vec3::Zero();
+        axis[mode - 3] = 1.0;
+        u = scale * axis.cross(mesh_.node(i) - centroid);
+      }
+      full.segment<3>(3 * i) = u;
+    }
+    fem::Vector v = fem::Vector::Zero(n_dofs());  // zero on the multiplier unknowns
+    if (reduced) {
+      fem::Vector r;
+      condensation_.restrict(full, r);
+      v.head(r.size()) = r;
+    } else {
+      v.head(full.size()) = full;
+    }
+    space.vectors.push_back(std::move(v));
+  }
+  // Nodal blocks of 3 if every unknown is a displacement and each node keeps all three of its
+  // components or none (the tied slave nodes' are condensed out together).
+  bool blocked = n_saddle_ + n_contact_ == 0;
+  if (blocked && reduced)
+    for (Index i = 0; i < n_nodes && blocked; ++i) {
+      const Index r0 = condensation_.reduced_index(3 * i);
+      for (int c = 1; c < 3; ++c) {
+        const Index rc = condensation_.reduced_index(3 * i + c);
+        if ((r0 < 0) != (rc < 0) || (r0 >= 0 && (rc != r0 + c || r0 % 3 != 0))) blocked = false;
+      }
+    }
+  space.block_size = blocked ? 3 : 1;
+  return space;
+}
+
 fem::Vector InterfaceSystem::displacement(const fem::Vector& x) const {
   if (ties_.empty() && contacts_.empty()) return x;
   fem::Vector u;

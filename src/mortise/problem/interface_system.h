@@ -50,6 +50,9 @@ class InterfaceSystem final : public solver::NonlinearProblem {
   void reset_step() override;
 
   fem::Vector initial_state() const { return fem::Vector::Zero(n_dofs()); }
+  /// The rigid-body modes of the mesh in the solver's unknowns (zero on the multipliers), with
+  /// block size 3 where the unknowns are whole nodal triples: the near-null space for AMG.
+  solver::NearNullSpace near_null_space() const;
   /// Displacements of all mesh nodes (3 per node) from the solver's state.
   fem::Vector displacement(const fem::Vector& x) const;
 

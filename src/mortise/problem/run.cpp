@@ -148,7 +148,8 @@ nlohmann::json step_json(const solver::StepRecord& record) {
                           {"increment_norm", it.increment_norm},
                           {"assembly_seconds", it.assembly_seconds},
                           {"linear_seconds", it.linear_times.symbolic + it.linear_times.numeric +
-                                                 it.linear_times.solve}});
+                                                 it.linear_times.solve},
+                          {"krylov_iterations", it.linear_times.krylov_iterations}});
   return {{"step", record.step},
           {"time", record.time},
           {"cutbacks", record.cutbacks},
@@ -677,6 +678,7 @@ RunResult run_logged(const input::ProblemConfig& config, const RunOptions& optio
   const solver::NewtonSettings& newton = config.solver.newton;
   solver::SteppingSettings steps{config.steps.times, config.steps.max_cutbacks};
   solver::LinearSolver linear(config.solver.linear);
+  if (linear.wants_near_null_space()) linear.set_near_null_space(tied.near_null_space());
 
   fem::Vector state = tied.initial_state();
   solver::SteppingStart start;
@@ -706,8 +708,11 @@ RunResult run_logged(const input::ProblemConfig& config, const RunOptions& optio
   double step_assembly = 0, step_linear = 0, extra_assembly = 0;
   InterfaceSystem::AssemblyPhases phases_before = tied.phases();  // at the last completed step
   const auto on_iteration = [&](int step, double t, const solver::IterationRecord& r) {
-    log::info("  step {:3d}  t = {:<10.6g} iter {:2d}  |R| = {:.3e}  |du| = {:.3e}{}", step, t,
+    log::info("  step {:3d}  t = {:<10.6g} iter {:2d}  |R| = {:.3e}  |du| = {:.3e}{}{}", step, t,
               r.iteration, r.residual_norm, r.increment_norm,
+              r.linear_times.krylov_iterations > 0
+                  ? fmt::format("  krylov {}", r.linear_times.krylov_iterations)
+                  : std::string(),
               r.note.empty() ? std::string() : "  " + r.note);
     if (step != history_step || r.iteration == 0) {
       for (auto& h : active_history) h = nlohmann::json::array();

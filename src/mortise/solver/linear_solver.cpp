@@ -9,6 +9,8 @@
 #include "mortise/base/error.h"
 #include "mortise/base/log.h"
 #include "mortise/base/timer.h"
+#include "mortise/solver/pattern_record.h"
+#include "mortise/solver/petsc_solver.h"
 
 namespace mortise::solver {
 
@@ -20,30 +22,27 @@ std::string_view name(LinearSolverKind kind) {
       return "cholmod";
     case LinearSolverKind::umfpack:
       return "umfpack";
+    case LinearSolverKind::mumps:
+      return "mumps";
+    case LinearSolverKind::gamg:
+      return "gamg";
+    case LinearSolverKind::hypre:
+      return "hypre";
   }
   return "?";
 }
 
-namespace {
+bool uses_petsc(LinearSolverKind kind) {
+  return kind == LinearSolverKind::mumps || is_iterative(kind);
+}
 
-/// The structure of the matrix a symbolic analysis was made for.
-struct Pattern {
-  Eigen::Index rows = -1;
-  std::vector<int> outer, inner;
+bool is_iterative(LinearSolverKind kind) {
+  return kind == LinearSolverKind::gamg || kind == LinearSolverKind::hypre;
+}
 
-  bool matches(const fem::SparseMatrix& A) const {
-    if (rows != A.rows() || static_cast<Eigen::Index>(inner.size()) != A.nonZeros()) return false;
-    return std::equal(outer.begin(), outer.end(), A.outerIndexPtr()) &&
-           std::equal(inner.begin(), inner.end(), A.innerIndexPtr());
-  }
-  void record(const fem::SparseMatrix& A) {
-    rows = A.rows();
-    outer.assign(A.outerIndexPtr(), A.outerIndexPtr() + A.outerSize() + 1);
-    inner.assign(A.innerIndexPtr(), A.innerIndexPtr() + A.nonZeros());
-  }
-};
-
-}  // namespace
+bool petsc_available() {
+  return MORTISE_HAVE_PETSC != 0;
+}
 
 /// UMFPACK runs on 64-bit indices: its 32-bit version addresses at most 2^31 words of
 /// factorisation memory and fails (as "singular") on 3D quadratic meshes near 10^5 equations.
@@ -51,12 +50,13 @@ using LongMatrix = Eigen::SparseMatrix<double, Eigen::ColMajor, SuiteSparse_long
 
 struct LinearSolver::Impl {
   LinearSolverKind kind;
+  std::unique_ptr<PetscSolver> petsc;  ///< the PETSc backends
   Eigen::CholmodSupernodalLLT<fem::SparseMatrix, Eigen::Lower> cholmod;
   Eigen::UmfPackLU<LongMatrix> umfpack;
   LongMatrix long_matrix;  ///< the matrix UMFPACK factorises, kept while its factors live
   bool using_cholmod = false;
   bool fallback_reported = false;  ///< the switch to LU has been logged
-  Pattern cholmod_pattern, umfpack_pattern;
+  PatternRecord cholmod_pattern, umfpack_pattern;
   LinearSolverTimes times;
 
   Impl() {
@@ -117,8 +117,19 @@ struct LinearSolver::Impl {
   }
 };
 
-LinearSolver::LinearSolver(LinearSolverKind kind) : impl_(std::make_unique<Impl>()) {
-  impl_->kind = kind;
+namespace {
+LinearSolverSettings settings_of(LinearSolverKind kind) {
+  LinearSolverSettings settings;
+  settings.kind = kind;
+  return settings;
+}
+}  // namespace
+
+LinearSolver::LinearSolver(LinearSolverKind kind) : LinearSolver(settings_of(kind)) {}
+
+LinearSolver::LinearSolver(const LinearSolverSettings& settings) : impl_(std::make_unique<Impl>()) {
+  impl_->kind = settings.kind;
+  if (uses_petsc(settings.kind)) impl_->petsc = std::make_unique<PetscSolver>(settings);
 }
 LinearSolver::~LinearSolver() = default;
 LinearSolver::LinearSolver(LinearSolver&&) noexcept = default;
@@ -126,6 +137,7 @@ LinearSolver& LinearSolver::operator=(LinearSolver&&) noexcept = default;
 
 void LinearSolver::analyze(const fem::SparseMatrix& A, bool symmetric) {
   Impl& s = *impl_;
+  if (s.petsc) return;  // PETSc sets up symbolically and numerically in factorize()
   const bool cholmod =
       s.kind == LinearSolverKind::cholmod || (s.kind == LinearSolverKind::automatic && symmetric);
   if (cholmod)
@@ -138,6 +150,11 @@ void LinearSolver::factorize(const fem::SparseMatrix& A, bool symmetric) {
   Impl& s = *impl_;
   MORTISE_CHECK(A.isCompressed(), "internal error: the system matrix is not compressed");
   switch (s.kind) {
+    case LinearSolverKind::mumps:
+    case LinearSolverKind::gamg:
+    case LinearSolverKind::hypre:
+      s.petsc->factorize(A, symmetric, s.times);
+      return;
     case LinearSolverKind::cholmod:
       MORTISE_CHECK(symmetric,
                     "linear solver 'cholmod' needs a symmetric system; use 'umfpack' or 'auto'");
@@ -168,7 +185,11 @@ void LinearSolver::factorize(const fem::SparseMatrix& A, bool symmetric) {
   }
 }
 
-void LinearSolver::solve(const fem::Vector& b, fem::Vector& x) {
+void LinearSolver::solve(const fem::Vector& b, fem::Vector& x, double residual_target) {
+  if (impl_->petsc) {
+    impl_->petsc->solve(b, x, residual_target, impl_->times);
+    return;
+  }
   Timer timer;
   if (impl_->using_cholmod) {
     x = impl_->cholmod.solve(b);
@@ -181,7 +202,16 @@ void LinearSolver::solve(const fem::Vector& b, fem::Vector& x) {
   ++impl_->times.n_solves;
 }
 
+bool LinearSolver::wants_near_null_space() const {
+  return is_iterative(impl_->kind);
+}
+
+void LinearSolver::set_near_null_space(NearNullSpace space) {
+  if (impl_->petsc) impl_->petsc->set_near_null_space(std::move(space));
+}
+
 std::string_view LinearSolver::backend() const {
+  if (impl_->petsc) return impl_->petsc->backend();
   return impl_->using_cholmod ? "cholmod" : "umfpack";
 }
 

@@ -135,7 +135,9 @@ NewtonResult newton_solve(NonlinearProblem& problem, double t, fem::Vector& x,
     record.matrix_nonzeros = K.nonZeros();
     try {
       linear_solver.factorize(K, problem.tangent_is_symmetric());
-      linear_solver.solve(rhs, dx);
+      // An iterative solver may stop at a tenth of the residual this iteration must reach.
+      linear_solver.solve(
+          rhs, dx, std::max(settings.residual_abs, settings.residual_rel * residual_reference));
     } catch (const Error& e) {
       record.linear_times = linear_solver.times() - linear_before;
       result.iterations.push_back(record);

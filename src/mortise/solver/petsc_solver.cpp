@@ -1,0 +1,329 @@
+#include "mortise/solver/petsc_solver.h"
+
+#include "mortise/base/error.h"
+
+#if MORTISE_HAVE_PETSC
+#include <petscksp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "mortise/base/log.h"
+#include "mortise/base/timer.h"
+#include "mortise/solver/pattern_record.h"
+#endif
+
+namespace mortise::solver {
+
+#if MORTISE_HAVE_PETSC
+
+namespace {
+
+/// Throws mortise::Error with PETSc's message if `code` is an error.
+void check(PetscErrorCode code, std::string_view what) {
+  if (code == 0) return;
+  const char* text = nullptr;
+  char* specific = nullptr;
+  PetscErrorMessage(code, &text, &specific);
+  throw Error(fmt::format("PETSc failed in {}: {}{}{}", what, text ? text : "unknown error",
+                          specific && *specific ? ": " : "", specific ? specific : ""));
+}
+
+/// PETSc (and with it MPI) for the whole process: initialised on first use, finalised at exit.
+class PetscRuntime {
+ public:
+  static void ensure() { static PetscRuntime runtime; }
+
+ private:
+  PetscRuntime() {
+    // PETSc keeps argv: static storage. Its signal handlers would take over SIGSEGV, SIGFPE, ...
+    // from the program (and its SIGINT handling); its errors are returned, not printed.
+    static char program[] = "mortise";
+    static char no_signals[] = "-no_signal_handler";
+    static char* args[] = {program, no_signals, nullptr};
+    int argc = 2;
+    char** argv = args;
+    check(PetscInitialize(&argc, &argv, nullptr, nullptr), "PetscInitialize");
+    check(PetscPushErrorHandler(PetscReturnErrorHandler, nullptr), "PetscPushErrorHandler");
+  }
+  ~PetscRuntime() { PetscFinalize(); }
+};
+
+std::string_view reason_name(KSPConvergedReason reason) {
+  const char* s = KSPConvergedReasons[reason];
+  return s ? s : "unknown";
+}
+
+}  // namespace
+
+struct PetscSolver::Impl {
+  LinearSolverSettings settings;
+  PetscOptions options = nullptr;  ///< this solver's own options database
+  KSP ksp = nullptr;
+  Mat A = nullptr;
+  Vec b = nullptr, x = nullptr;
+  PatternRecord pattern;
+  std::vector<int> csr_to_csc;  ///< entry k of A's rows -> its position in the CSC input
+  NearNullSpace null_space;
+  int configured_symmetric = -1;  ///< the symmetry the KSP's types were chosen for
+  /// The Krylov tolerances after the user's options (-ksp_rtol, -ksp_atol, -ksp_max_it win).
+  PetscReal rtol = 0, atol = 0, dtol = 0;
+  PetscInt max_iterations = 0;
+  bool options_reported = false;
+
+  ~Impl() {
+    if (x) VecDestroy(&x);
+    if (b) VecDestroy(&b);
+    if (A) MatDestroy(&A);
+    if (ksp) KSPDestroy(&ksp);
+    if (options) PetscOptionsDestroy(&options);
+  }
+
+  bool iterative() const { return is_iterative(settings.kind); }
+
+  /// A new PETSc matrix for A's pattern (compressed rows, the same entries).
+  void build_matrix(const fem::SparseMatrix& M) {
+    const auto n = static_cast<PetscInt>(M.rows());
+    const int* outer = M.outerIndexPtr();
+    const int* inner = M.innerIndexPtr();
+    const auto nnz = static_cast<std::size_t>(M.nonZeros());
+    // Transpose the column storage: count the rows, then place each entry; the columns of a
+    // row come out sorted, as PETSc stores them.
+    std::vector<PetscInt> row_ptr(static_cast<std::size_t>(n) + 1, 0), cols(nnz);
+    for (std::size_t p = 0; p < nnz; ++p) ++row_ptr[static_cast<std::size_t>(inner[p]) + 1];
+    for (PetscInt i = 0; i < n; ++i) row_ptr[i + 1] += row_ptr[i];
+    csr_to_csc.assign(nnz, 0);
+    std::vector<PetscInt> next(row_ptr.begin(), row_ptr.end() - 1);
+    for (PetscInt j = 0; j < n; ++j)
+      for (int p = outer[j]; p < outer[j + 1]; ++p) {
+        const PetscInt k = next[inner[p]]++;
+        cols[k] = j;
+        csr_to_csc[k] = p;
+      }
+    std::vector<PetscScalar> values(nnz);
+    for (std::size_t k = 0; k < nnz; ++k) values[k] = M.valuePtr()[csr_to_csc[k]];
+
+    if (A) check(MatDestroy(&A), "MatDestroy");
+    if (b) check(VecDestroy(&b), "VecDestroy");
+    if (x) check(VecDestroy(&x), "VecDestroy");
+    check(MatCreate(PETSC_COMM_SELF, &A), "MatCreate");
+    check(MatSetSizes(A, n, n, n, n), "MatSetSizes");
+    const int bs = null_space.block_size;
+    if (bs > 1 && n % bs == 0) check(MatSetBlockSize(A, bs), "MatSetBlockSize");
+    check(MatSetType(A, MATSEQAIJ), "MatSetType");
+    check(MatSeqAIJSetPreallocationCSR(A, row_ptr.data(), cols.data(), values.data()),
+          "MatSeqAIJSetPreallocationCSR");
+    attach_null_space();
+    check(MatCreateVecs(A, &x, &b), "MatCreateVecs");
+    check(KSPSetOperators(ksp, A, A), "KSPSetOperators");
+  }
+
+  /// Copies the values of M (same pattern as A) into A.
+  void refresh_values(const fem::SparseMatrix& M) {
+    PetscScalar* a = nullptr;
+    check(MatSeqAIJGetArray(A, &a), "MatSeqAIJGetArray");
+    const double* v = M.valuePtr();
+    for (std::size_t k = 0; k < csr_to_csc.size(); ++k) a[k] = v[csr_to_csc[k]];
+    check(MatSeqAIJRestoreArray(A, &a), "MatSeqAIJRestoreArray");
+  }
+
+  /// The near-null space, orthonormalised, on A (the AMG reads it at set-up).
+  void attach_null_space() {
+    if (!iterative() || null_space.vectors.empty() || !A) return;
+    PetscInt n = 0;
+    check(MatGetSize(A, &n, nullptr), "MatGetSize");
+    std::vector<fem::Vector> basis;
+    for (const fem::Vector& v : null_space.vectors) {
+      if (v.size() != n) return;  // stale (another system): none rather than a wrong one
+      fem::Vector w = v;
+      for (int pass = 0; pass < 2; ++pass)  // modified Gram-Schmidt, twice for orthogonality
+        for (const fem::Vector& q : basis) w -= q.dot(w) * q;
+      const double norm = w.norm();
+      if (norm > 1e-10 * v.norm() && norm > 0) basis.push_back(w / norm);
+    }
+    std::vector<Vec> vecs(basis.size());
+    for (std::size_t k = 0; k < basis.size(); ++k) {
+      check(VecCreateSeq(PETSC_COMM_SELF, n, &vecs[k]), "VecCreateSeq");
+      PetscScalar* a = nullptr;
+      check(VecGetArray(vecs[k], &a), "VecGetArray");
+      std::copy(basis[k].data(), basis[k].data() + n, a);
+      check(VecRestoreArray(vecs[k], &a), "VecRestoreArray");
+    }
+    MatNullSpace space = nullptr;
+    check(MatNullSpaceCreate(PETSC_COMM_SELF, PETSC_FALSE, static_cast<PetscInt>(vecs.size()),
+                             vecs.data(), &space),
+          "MatNullSpaceCreate");
+    check(MatSetNearNullSpace(A, space), "MatSetNearNullSpace");
+    check(MatNullSpaceDestroy(&space), "MatNullSpaceDestroy");
+    for (Vec& v : vecs) check(VecDestroy(&v), "VecDestroy");
+  }
+
+  /// The KSP's method and preconditioner for a symmetric or non-symmetric matrix, then the
+  /// user's options on top.
+  void configure(bool symmetric) {
+    PC pc = nullptr;
+    check(KSPGetPC(ksp, &pc), "KSPGetPC");
+    switch (settings.kind) {
+      case LinearSolverKind::mumps:
+        check(KSPSetType(ksp, KSPPREONLY), "KSPSetType");
+        check(PCSetType(pc, symmetric ? PCCHOLESKY : PCLU), "PCSetType");
+        check(PCFactorSetMatSolverType(pc, MATSOLVERMUMPS), "PCFactorSetMatSolverType");
+        break;
+      case LinearSolverKind::gamg:
+      case LinearSolverKind::hypre:
+        if (symmetric) {
+          check(KSPSetType(ksp, KSPCG), "KSPSetType");
+        } else {
+          check(KSPSetType(ksp, KSPGMRES), "KSPSetType");
+          check(KSPGMRESSetRestart(ksp, 100), "KSPGMRESSetRestart");
+          check(KSPSetPCSide(ksp, PC_RIGHT), "KSPSetPCSide");  // the true residual's norm
+        }
+        check(KSPSetNormType(ksp, KSP_NORM_UNPRECONDITIONED), "KSPSetNormType");
+        if (settings.kind == LinearSolverKind::gamg) {
+          check(PCSetType(pc, PCGAMG), "PCSetType");
+        } else {
+          check(PCSetType(pc, PCHYPRE), "PCSetType");
+          check(PCHYPRESetType(pc, "boomeramg"), "PCHYPRESetType");
+        }
+        break;
+      default:
+        throw Error(fmt::format("internal error: {} is not a PETSc solver", name(settings.kind)));
+    }
+    check(KSPSetTolerances(ksp, settings.rtol, 0.0, PETSC_DEFAULT, settings.max_iterations),
+          "KSPSetTolerances");
+    check(KSPSetFromOptions(ksp), "KSPSetFromOptions (solver.linear.petsc_options)");
+    check(KSPGetTolerances(ksp, &rtol, &atol, &dtol, &max_iterations), "KSPGetTolerances");
+    configured_symmetric = symmetric ? 1 : 0;
+  }
+
+  /// Options of solver.linear.petsc_options that PETSc did not use (a typo, or one for another
+  /// solver type): one warning each, once.
+  void report_unused_options() {
+    if (options_reported || settings.petsc_options.empty()) return;
+    options_reported = true;
+    PetscInt n = 0;
+    char** names = nullptr;
+    char** values = nullptr;
+    check(PetscOptionsLeftGet(options, &n, &names, &values), "PetscOptionsLeftGet");
+    for (PetscInt i = 0; i < n; ++i)
+      log::warning(
+          "linear solver: PETSc option -{}{}{} was not used (misspelt, or not one of the "
+          "{} solver's options)",
+          names[i], values[i] ? " " : "", values[i] ? values[i] : "", name(settings.kind));
+    check(PetscOptionsLeftRestore(options, &n, &names, &values), "PetscOptionsLeftRestore");
+  }
+};
+
+PetscSolver::PetscSolver(const LinearSolverSettings& settings) : impl_(std::make_unique<Impl>()) {
+  PetscRuntime::ensure();
+  Impl& s = *impl_;
+  s.settings = settings;
+  check(PetscOptionsCreate(&s.options), "PetscOptionsCreate");
+  check(PetscOptionsInsertString(s.options, settings.petsc_options.c_str()),
+        "reading solver.linear.petsc_options");
+  check(KSPCreate(PETSC_COMM_SELF, &s.ksp), "KSPCreate");
+  check(PetscObjectSetOptions(reinterpret_cast<PetscObject>(s.ksp), s.options),
+        "PetscObjectSetOptions");
+}
+
+PetscSolver::~PetscSolver() = default;
+
+void PetscSolver::factorize(const fem::SparseMatrix& M, bool symmetric, LinearSolverTimes& times) {
+  Impl& s = *impl_;
+  MORTISE_CHECK(M.rows() == M.cols(), "internal error: a {}x{} system matrix", M.rows(), M.cols());
+  if (!s.pattern.matches(M) || !s.A) {
+    Timer timer;
+    s.build_matrix(M);
+    s.pattern.record(M);
+    times.symbolic += timer.seconds();
+    ++times.n_symbolic;
+  } else {
+    s.refresh_values(M);
+  }
+  check(MatSetOption(s.A, MAT_SYMMETRIC, symmetric ? PETSC_TRUE : PETSC_FALSE), "MatSetOption");
+  if (s.configured_symmetric != (symmetric ? 1 : 0)) s.configure(symmetric);
+  Timer timer;
+  check(KSPSetUp(s.ksp), "setting up the linear solver");
+  PC pc = nullptr;
+  check(KSPGetPC(s.ksp, &pc), "KSPGetPC");
+  PCFailedReason failed = PC_NOERROR;
+  check(PCGetFailedReason(pc, &failed), "PCGetFailedReason");
+  times.numeric += timer.seconds();
+  ++times.n_numeric;
+  s.report_unused_options();
+  MORTISE_CHECK(failed == PC_NOERROR,
+                "the {}x{} system matrix is singular ({} could not factorise it: {}): a body is "
+                "free to move (check its supports) or a constraint is redundant",
+                M.rows(), M.cols(), name(s.settings.kind), PCFailedReasons[failed]);
+}
+
+void PetscSolver::solve(const fem::Vector& rhs, fem::Vector& sol, double residual_target,
+                        LinearSolverTimes& times) {
+  Impl& s = *impl_;
+  MORTISE_CHECK(s.A, "internal error: PETSc solve before factorize");
+  Timer timer;
+  sol.setZero(rhs.size());
+  check(KSPSetTolerances(s.ksp, s.rtol, std::max(s.atol, 1e-3 * residual_target), s.dtol,
+                         s.max_iterations),
+        "KSPSetTolerances");
+  check(VecPlaceArray(s.b, const_cast<double*>(rhs.data())), "VecPlaceArray");  // read only
+  check(VecPlaceArray(s.x, sol.data()), "VecPlaceArray");
+  const PetscErrorCode code = KSPSolve(s.ksp, s.b, s.x);
+  VecResetArray(s.b);
+  VecResetArray(s.x);
+  check(code, "KSPSolve");
+  KSPConvergedReason reason = KSP_CONVERGED_ITERATING;
+  PetscInt iterations = 0;
+  check(KSPGetConvergedReason(s.ksp, &reason), "KSPGetConvergedReason");
+  check(KSPGetIterationNumber(s.ksp, &iterations), "KSPGetIterationNumber");
+  times.solve += timer.seconds();
+  ++times.n_solves;
+  if (s.iterative()) times.krylov_iterations += static_cast<int>(iterations);  // not PREONLY
+  if (reason >= 0) return;
+  if (reason == KSP_DIVERGED_PC_FAILED)
+    throw Error(
+        fmt::format("the {0}x{0} system matrix is singular ({1} failed): a body is free "
+                    "to move (check its supports) or a constraint is redundant",
+                    rhs.size(), name(s.settings.kind)));
+  PetscReal residual = 0;
+  check(KSPGetResidualNorm(s.ksp, &residual), "KSPGetResidualNorm");
+  throw Error(fmt::format(
+      "linear solver {}: the Krylov iteration did not converge ({}) in {} iterations, residual "
+      "{:.3e} of |b| = {:.3e}; raise solver.linear.max_iterations or choose a direct solver "
+      "(umfpack, mumps)",
+      name(s.settings.kind), reason_name(reason), iterations, residual, rhs.norm()));
+}
+
+void PetscSolver::set_near_null_space(NearNullSpace space) {
+  impl_->null_space = std::move(space);
+  impl_->pattern = {};  // the next factorize() builds a matrix with the space (and block size)
+}
+
+std::string_view PetscSolver::backend() const {
+  return name(impl_->settings.kind);
+}
+
+#else  // no PETSc in this build
+
+struct PetscSolver::Impl {};
+
+PetscSolver::PetscSolver(const LinearSolverSettings& settings) {
+  throw Error(fmt::format(
+      "linear solver '{}' needs PETSc, and this build of Mortise has none (configured with "
+      "MORTISE_WITH_PETSC=OFF, or PETSc was not found): use auto, cholmod or umfpack, or rebuild "
+      "with libpetsc-real-dev installed (scripts/setup.sh installs it)",
+      name(settings.kind)));
+}
+PetscSolver::~PetscSolver() = default;
+void PetscSolver::factorize(const fem::SparseMatrix&, bool, LinearSolverTimes&) {}
+void PetscSolver::solve(const fem::Vector&, fem::Vector&, double, LinearSolverTimes&) {}
+void PetscSolver::set_near_null_space(NearNullSpace) {}
+std::string_view PetscSolver::backend() const {
+  return "none";
+}
+
+#endif
+
+}  // namespace mortise::solver
