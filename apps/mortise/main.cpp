@@ -12,6 +12,7 @@
 // line; 130 interrupted by SIGINT (Ctrl-C), 143 by SIGTERM.
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
+#include <cstdlib>
 
 #include <csignal>
 #include <cstdio>
@@ -105,6 +106,18 @@ int main(int argc, char** argv) {
                e.what());
     return problem::exit_usage;
   }
+  // Started by mpirun with several processes? Each would solve the whole problem on its own
+  // and write the same files: refuse (the launchers of Open MPI and MPICH/Hydra/PMIx set these).
+  for (const char* variable : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_SIZE"})
+    if (const char* value = std::getenv(variable); value && std::atoi(value) > 1) {
+      fmt::print(stderr,
+                 "error: mortise was started as {} MPI processes ({}={}), but distributed runs "
+                 "are not supported yet: every process would solve the whole problem. Run it as "
+                 "one process; the PETSc linear solvers (solver.linear: mumps, gamg, hypre) work "
+                 "on one process.\n",
+                 value, variable, value);
+      return problem::exit_usage;
+    }
   log::set_level(quiet     ? log::Level::quiet
                  : debug   ? log::Level::debug
                  : verbose ? log::Level::verbose

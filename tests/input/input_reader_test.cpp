@@ -287,8 +287,51 @@ TEST(InputReader, StepTimesGivenExplicitly) {
   EXPECT_EQ(c.steps.end_time(), 1.0);
 }
 
+TEST(InputReader, LinearSolverAsANameOrAMapping) {
+  const ProblemConfig named = parse_problem(with("solver: {linear: umfpack}\n"), "case.yaml");
+  EXPECT_EQ(named.solver.linear.kind, solver::LinearSolverKind::umfpack);
+  if (!solver::petsc_available()) return;  // the PETSc solvers: an error, tested below
+  const ProblemConfig mapped =
+      parse_problem(with("solver:\n  linear: {type: gamg, rtol: 1e-9, max_iterations: 300,\n"
+                         "           petsc_options: \"-ksp_monitor -pc_gamg_threshold 0.02\"}\n"),
+                    "case.yaml");
+  EXPECT_EQ(mapped.solver.linear.kind, solver::LinearSolverKind::gamg);
+  EXPECT_EQ(mapped.solver.linear.rtol, 1e-9);
+  EXPECT_EQ(mapped.solver.linear.max_iterations, 300);
+  EXPECT_EQ(mapped.solver.linear.petsc_options, "-ksp_monitor -pc_gamg_threshold 0.02");
+  const ProblemConfig defaults = parse_problem(with("solver: {linear: {type: hypre}}\n"), "c.yaml");
+  EXPECT_EQ(defaults.solver.linear.kind, solver::LinearSolverKind::hypre);
+  EXPECT_EQ(defaults.solver.linear.rtol, solver::LinearSolverSettings{}.rtol);
+}
+
 // ---------------------------------------------------------------------------------------------
 // Bad inputs: each names file:line:column and the key path
+
+TEST(InputReaderErrors, BadLinearSolverSettingsNameTheKey) {
+  const std::string direct_rtol = with("solver: {linear: {type: umfpack, rtol: 1e-6}}\n");
+  EXPECT_THAT(error_of(direct_rtol),
+              HasSubstr(location_of(direct_rtol, "1e-6") +
+                        ": 'solver.linear.rtol': 'rtol' applies to the iterative solvers (gamg, "
+                        "hypre) only, not to 'umfpack'"));
+  const std::string options = with("solver: {linear: {type: cholmod, petsc_options: -a}}\n");
+  EXPECT_THAT(error_of(options), HasSubstr("'petsc_options' applies to the PETSc solvers"));
+  const std::string no_type = with("solver: {linear: {rtol: 1e-6}}\n");
+  EXPECT_THAT(error_of(no_type),
+              HasSubstr("missing required key 'type' in linear solver settings"));
+  if (solver::petsc_available()) {
+    const std::string rtol = with("solver: {linear: {type: gamg, rtol: 2}}\n");
+    EXPECT_THAT(error_of(rtol),
+                HasSubstr(location_of(rtol, "2}") +
+                          ": 'solver.linear.rtol': rtol must lie in (0, 1), got 2"));
+    const std::string its = with("solver: {linear: {type: hypre, max_iterations: 0}}\n");
+    EXPECT_THAT(error_of(its), HasSubstr("max_iterations must be at least 1, got 0"));
+  } else {
+    const std::string gamg = with("solver: {linear: gamg}\n");
+    EXPECT_THAT(error_of(gamg), HasSubstr(location_of(gamg, "gamg") +
+                                          ": 'solver.linear': linear solver 'gamg' needs PETSc, "
+                                          "and this build of Mortise has none"));
+  }
+}
 
 TEST(InputReaderErrors, MalformedYamlReportsTheParserPosition) {
   const std::string text = "mesh: 1\nmaterials: a: b\n";

@@ -21,6 +21,7 @@
 
 #include "mortise/output/exodus_readback.h"
 #include "mortise/output/pvd_writer.h"
+#include "mortise/solver/linear_solver.h"
 #include "support/vtu_reader.h"
 
 namespace mortise {
@@ -54,13 +55,16 @@ struct Outcome {
   std::string out, err;
 };
 
-/// Runs `mortise <arguments>` in `dir`, stdout and stderr captured separately.
-Outcome run_cli(const std::string& arguments, const fs::path& dir) {
+/// Runs `mortise <arguments>` in `dir`, stdout and stderr captured separately; `environment`:
+/// "NAME=value ..." set for the command; `launcher`: a command prefix ("mpirun -np 2 ").
+Outcome run_cli(const std::string& arguments, const fs::path& dir,
+                const std::string& environment = {}, const std::string& launcher = {}) {
   static int call = 0;
   const fs::path out = dir / ("stdout_" + std::to_string(call) + ".txt");
   const fs::path err = dir / ("stderr_" + std::to_string(call++) + ".txt");
-  const std::string command =
-      std::string(MORTISE_BINARY) + " " + arguments + " > " + out.string() + " 2> " + err.string();
+  const std::string command = (environment.empty() ? std::string() : "env " + environment + " ") +
+                              launcher + std::string(MORTISE_BINARY) + " " + arguments + " > " +
+                              out.string() + " 2> " + err.string();
   const int status = std::system(command.c_str());
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, read(out), read(err)};
 }
@@ -110,6 +114,46 @@ TEST(CommandLine, UsageErrorsHaveOneExitCode) {
     EXPECT_EQ(o.exit_code, 64) << "mortise " << arguments << "\n" << o.out << o.err;
     EXPECT_THAT(o.err, HasSubstr("error: ")) << arguments;
     EXPECT_THAT(o.err, HasSubstr("--help")) << arguments;
+  }
+}
+
+TEST(CommandLine, SeveralMpiProcessesAreRefusedOneRunsThePetscSolvers) {
+  const fs::path dir = scratch();
+  const fs::path input =
+      write(dir / "cube.yaml",
+            cube_input(3, gentle_load + "solver: {linear: {type: gamg, rtol: 1e-10}}\n"));
+  // One process, the GAMG-preconditioned CG (PETSc, MPI as a singleton).
+  const Outcome plain = run_cli("run " + input.string() + " -o " + (dir / "plain").string(), dir);
+  if (!solver::petsc_available()) {
+    EXPECT_EQ(plain.exit_code, 3) << plain.err;
+    EXPECT_THAT(plain.err, HasSubstr("needs PETSc"));
+    return;
+  }
+  EXPECT_EQ(plain.exit_code, 0) << plain.out << plain.err;
+  const nlohmann::json summary = summary_of(dir / "plain");
+  EXPECT_EQ(summary["steps"][0]["linear_solver"], "gamg");
+  EXPECT_GT(summary["steps"][0]["iterations"][0]["krylov_iterations"].get<int>(), 0);
+  // As mpirun -np 2 starts it (Open MPI's and MPICH's variables): refused before anything is
+  // written.
+  for (const char* variable : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE"}) {
+    const Outcome o =
+        run_cli(std::string("run ") + input.string() + " -o " + (dir / "mpi").string(), dir,
+                std::string(variable) + "=2");
+    EXPECT_EQ(o.exit_code, 64) << o.out << o.err;
+    EXPECT_THAT(o.err, HasSubstr("started as 2 MPI processes"));
+    EXPECT_THAT(o.err, HasSubstr("distributed runs are not supported yet"));
+    EXPECT_FALSE(fs::exists(dir / "mpi" / "summary.json"));
+  }
+  // One process under mpirun is a normal run.
+  const Outcome one = run_cli("run " + input.string() + " -o " + (dir / "one").string(), dir,
+                              "OMPI_COMM_WORLD_SIZE=1");
+  EXPECT_EQ(one.exit_code, 0) << one.out << one.err;
+  // And through mpirun itself, where installed (Open MPI comes with PETSc).
+  if (std::system("command -v mpirun > /dev/null 2>&1") == 0) {
+    const Outcome o = run_cli("run " + input.string() + " -o " + (dir / "mpirun").string(), dir, "",
+                              "mpirun --allow-run-as-root --oversubscribe -np 2 ");
+    EXPECT_EQ(o.exit_code, 64) << o.out << o.err;
+    EXPECT_THAT(o.err, HasSubstr("distributed runs are not supported yet"));
   }
 }
 
