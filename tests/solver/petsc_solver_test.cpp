@@ -162,7 +162,8 @@ TEST_P(PetscSolvers, SolveWhatUmfpackSolves) {
     reference.factorize(A, symmetric);
     reference.solve(b, x_ref);
     LinearSolver solver(settings(GetParam()));
-    solver.factorize(A, symmetric);
+    fem::SparseMatrix M = A;  // changed in place below
+    solver.factorize(M, symmetric);
     solver.solve(b, x);
     EXPECT_EQ(solver.backend(), name(GetParam()));
     const double tolerance = is_iterative(GetParam()) ? 1e-8 : 1e-12;
@@ -173,13 +174,21 @@ TEST_P(PetscSolvers, SolveWhatUmfpackSolves) {
     } else {
       EXPECT_EQ(solver.times().krylov_iterations, 0);
     }
-    // New values on the same pattern: refreshed, not copied as a new pattern.
-    const fem::SparseMatrix A2 = 2.0 * A;
-    solver.factorize(A2, symmetric);
+    // New values in the same matrix: refreshed (or, symmetric, used in place), not set up as
+    // a new pattern.
+    M.coeffs() *= 2.0;
+    solver.factorize(M, symmetric);
     solver.solve(b, x);
-    EXPECT_LT((A2 * x - b).norm(), tolerance * b.norm());
+    EXPECT_LT((2.0 * (A * x) - b).norm(), tolerance * b.norm());
     EXPECT_EQ(solver.times().n_symbolic, 1);
     EXPECT_EQ(solver.times().n_numeric, 2);
+    // Another matrix object with the same pattern and values: set up anew (a symmetric matrix
+    // is used in place, so its storage must be the one factorised).
+    const fem::SparseMatrix A3 = M;
+    solver.factorize(A3, symmetric);
+    solver.solve(b, x);
+    EXPECT_LT((A3 * x - b).norm(), tolerance * b.norm());
+    EXPECT_EQ(solver.times().n_symbolic, symmetric ? 2 : 1);
   }
 }
 

@@ -94,7 +94,9 @@ class LinearSolver {
   LinearSolver(LinearSolver&&) noexcept;
   LinearSolver& operator=(LinearSolver&&) noexcept;
 
-  /// Factorises A. `symmetric` tells whether A is symmetric (then, with `automatic`, CHOLMOD is
+  /// Factorises A. A must stay alive and unchanged until the last solve() that follows: the
+  /// PETSc solvers use a symmetric A in place, without a copy. `symmetric` tells whether A is
+  /// symmetric (then, with `automatic`, CHOLMOD is
   /// tried first and UMFPACK used if A turns out not to be positive definite: an indefinite but
   /// regular matrix is not a failure, so CHOLMOD prints nothing and the switch is logged as one
   /// info line, the first time only). Throws mortise::Error if A is singular.

@@ -66,6 +66,12 @@ struct PetscSolver::Impl {
   Vec b = nullptr, x = nullptr;
   PatternRecord pattern;
   std::vector<int> csr_to_csc;  ///< entry k of A's rows -> its position in the CSC input
+  /// The arrays of the input matrix A is a view of (share_matrix), null if A is a copy.
+  struct {
+    const int* outer = nullptr;
+    const int* inner = nullptr;
+    const double* values = nullptr;
+  } shared;
   NearNullSpace null_space;
   int configured_symmetric = -1;  ///< the symmetry the KSP's types were chosen for
   /// The Krylov tolerances after the user's options (-ksp_rtol, -ksp_atol, -ksp_max_it win).
@@ -76,7 +82,7 @@ struct PetscSolver::Impl {
   ~Impl() {
     if (x) VecDestroy(&x);
     if (b) VecDestroy(&b);
-    if (A) MatDestroy(&A);
+    if (A) MatDestroy(&A);  // a view of the input matrix frees none of its arrays
     if (ksp) KSPDestroy(&ksp);
     if (options) PetscOptionsDestroy(&options);
   }
@@ -105,9 +111,7 @@ struct PetscSolver::Impl {
     std::vector<PetscScalar> values(nnz);
     for (std::size_t k = 0; k < nnz; ++k) values[k] = M.valuePtr()[csr_to_csc[k]];
 
-    if (A) check(MatDestroy(&A), "MatDestroy");
-    if (b) check(VecDestroy(&b), "VecDestroy");
-    if (x) check(VecDestroy(&x), "VecDestroy");
+    destroy_matrix();
     check(MatCreate(PETSC_COMM_SELF, &A), "MatCreate");
     check(MatSetSizes(A, n, n, n, n), "MatSetSizes");
     const int bs = null_space.block_size;
@@ -115,6 +119,39 @@ struct PetscSolver::Impl {
     check(MatSetType(A, MATSEQAIJ), "MatSetType");
     check(MatSeqAIJSetPreallocationCSR(A, row_ptr.data(), cols.data(), values.data()),
           "MatSeqAIJSetPreallocationCSR");
+    finish_matrix();
+  }
+
+  /// A PETSc matrix on M's own arrays, no copy, for a symmetric M: its compressed columns are
+  /// then the compressed rows of M^T = M. M must outlive the solves (LinearSolver's contract).
+  void share_matrix(const fem::SparseMatrix& M) {
+    const auto n = static_cast<PetscInt>(M.rows());
+    destroy_matrix();
+    csr_to_csc.clear();
+    check(MatCreateSeqAIJWithArrays(PETSC_COMM_SELF, n, n, const_cast<int*>(M.outerIndexPtr()),
+                                    const_cast<int*>(M.innerIndexPtr()),
+                                    const_cast<double*>(M.valuePtr()), &A),
+          "MatCreateSeqAIJWithArrays");
+    const int bs = null_space.block_size;
+    if (bs > 1 && n % bs == 0) check(MatSetBlockSize(A, bs), "MatSetBlockSize");
+    shared = {M.outerIndexPtr(), M.innerIndexPtr(), M.valuePtr()};
+    finish_matrix();
+  }
+
+  /// Whether A is a view of M's arrays.
+  bool shares(const fem::SparseMatrix& M) const {
+    return shared.outer == M.outerIndexPtr() && shared.inner == M.innerIndexPtr() &&
+           shared.values == M.valuePtr();
+  }
+
+  void destroy_matrix() {
+    if (A) check(MatDestroy(&A), "MatDestroy");
+    if (b) check(VecDestroy(&b), "VecDestroy");
+    if (x) check(VecDestroy(&x), "VecDestroy");
+    shared = {};
+  }
+
+  void finish_matrix() {
     attach_null_space();
     check(MatCreateVecs(A, &x, &b), "MatCreateVecs");
     check(KSPSetOperators(ksp, A, A), "KSPSetOperators");
@@ -233,12 +270,25 @@ PetscSolver::~PetscSolver() = default;
 void PetscSolver::factorize(const fem::SparseMatrix& M, bool symmetric, LinearSolverTimes& times) {
   Impl& s = *impl_;
   MORTISE_CHECK(M.rows() == M.cols(), "internal error: a {}x{} system matrix", M.rows(), M.cols());
-  if (!s.pattern.matches(M) || !s.A) {
+  // A symmetric matrix is used in place (its column storage is its row storage); any other is
+  // copied into compressed rows.
+  const bool share = symmetric;
+  const bool same = s.A && s.pattern.matches(M) && (share ? s.shares(M) : !s.shared.values);
+  if (!same) {
     Timer timer;
-    s.build_matrix(M);
+    if (share)
+      s.share_matrix(M);
+    else
+      s.build_matrix(M);
     s.pattern.record(M);
     times.symbolic += timer.seconds();
     ++times.n_symbolic;
+  } else if (share) {
+    // The values changed in place: a get/restore of the array tells PETSc so (its state
+    // increases, the preconditioner or factorisation is set up again).
+    PetscScalar* a = nullptr;
+    check(MatSeqAIJGetArray(s.A, &a), "MatSeqAIJGetArray");
+    check(MatSeqAIJRestoreArray(s.A, &a), "MatSeqAIJRestoreArray");
   } else {
     s.refresh_values(M);
   }
