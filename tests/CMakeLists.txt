@@ -44,7 +44,7 @@ foreach(src ${MORTISE_TEST_SOURCES})
     target_link_libraries(${target} PRIVATE mortise_test_support)
   endif()
   # Absolute paths only where a test needs them: they defeat ccache sharing between checkouts.
-  if(test_text MATCHES "MORTISE_SOURCE_DIR|MORTISE_BINARY")
+  if(test_text MATCHES "MORTISE_SOURCE_DIR|MORTISE_BINARY|run_example.h")
     target_compile_definitions(${target} PRIVATE
       MORTISE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
       MORTISE_BINARY="${PROJECT_BINARY_DIR}/bin/mortise")

@@ -122,8 +122,12 @@ TEST(CommandLine, SeveralMpiProcessesAreRefusedOneRunsThePetscSolvers) {
   const fs::path input =
       write(dir / "cube.yaml",
             cube_input(3, gentle_load + "solver: {linear: {type: gamg, rtol: 1e-10}}\n"));
-  // One process, the GAMG-preconditioned CG (PETSc, MPI as a singleton).
-  const Outcome plain = run_cli("run " + input.string() + " -o " + (dir / "plain").string(), dir);
+  // One process, the GAMG-preconditioned CG (PETSc, MPI as a singleton). Under ASan the
+  // program needs the slow unwinder to attribute Open MPI's start-up allocations
+  // (examples_petsc_test.cpp says why).
+  const std::string asan = "ASAN_OPTIONS=${ASAN_OPTIONS}:fast_unwind_on_malloc=0";
+  const Outcome plain =
+      run_cli("run " + input.string() + " -o " + (dir / "plain").string(), dir, asan);
   if (!solver::petsc_available()) {
     EXPECT_EQ(plain.exit_code, 3) << plain.err;
     EXPECT_THAT(plain.err, HasSubstr("needs PETSc"));
@@ -146,7 +150,7 @@ TEST(CommandLine, SeveralMpiProcessesAreRefusedOneRunsThePetscSolvers) {
   }
   // One process under mpirun is a normal run.
   const Outcome one = run_cli("run " + input.string() + " -o " + (dir / "one").string(), dir,
-                              "OMPI_COMM_WORLD_SIZE=1");
+                              asan + " OMPI_COMM_WORLD_SIZE=1");
   EXPECT_EQ(one.exit_code, 0) << one.out << one.err;
   // And through mpirun itself, where installed (Open MPI comes with PETSc).
   if (std::system("command -v mpirun > /dev/null 2>&1") == 0) {
