@@ -17,6 +17,10 @@
 #include <csignal>
 #include <cstdio>
 #include <exception>
+#include <filesystem>
+#include <optional>
+
+#include <unistd.h>
 
 #include "mortise/base/error.h"
 #include "mortise/base/interrupt.h"
@@ -26,6 +30,7 @@
 #include "mortise/problem/output_fields.h"
 #include "mortise/problem/rigid_modes.h"
 #include "mortise/problem/run.h"
+#include "mortise/solver/processes.h"
 
 namespace {
 
@@ -39,6 +44,20 @@ constexpr const char* exit_codes_text =
     "  64   bad command line\n"
     "  130  interrupted by SIGINT (Ctrl-C), 143 by SIGTERM: completed steps are kept,\n"
     "       summary.json says \"interrupted\"";
+
+/// The results directory of a process other than the first: removed at exit.
+struct ScratchDirectory {
+  std::filesystem::path path;
+  explicit ScratchDirectory(int rank)
+      : path(std::filesystem::temp_directory_path() /
+             fmt::format("mortise_process_{}_{}", rank, ::getpid())) {}
+  ~ScratchDirectory() {
+    std::error_code ec;
+    std::filesystem::remove_all(path, ec);
+  }
+  ScratchDirectory(const ScratchDirectory&) = delete;
+  ScratchDirectory& operator=(const ScratchDirectory&) = delete;
+};
 
 int report(const std::exception& e, int code) {
   mortise::log::error("{}", e.what());
@@ -106,18 +125,20 @@ int main(int argc, char** argv) {
                e.what());
     return problem::exit_usage;
   }
-  // Started by mpirun with several processes? Each would solve the whole problem on its own
-  // and write the same files: refuse (the launchers of Open MPI and MPICH/Hydra/PMIx set these).
-  for (const char* variable : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_SIZE"})
-    if (const char* value = std::getenv(variable); value && std::atoi(value) > 1) {
-      fmt::print(stderr,
-                 "error: mortise was started as {} MPI processes ({}={}), but distributed runs "
-                 "are not supported yet: every process would solve the whole problem. Run it as "
-                 "one process; the PETSc linear solvers (solver.linear: mumps, gamg, hypre) work "
-                 "on one process.\n",
-                 value, variable, value);
-      return problem::exit_usage;
-    }
+  // Several MPI processes (mpirun -np N): MPI starts now; all but the first print nothing and
+  // write their results into a scratch directory (solver/processes.h).
+  try {
+    solver::start_processes();
+  } catch (const Error& e) {
+    fmt::print(stderr, "error: {}\n", e.what());
+    return problem::exit_usage;
+  }
+  std::optional<ScratchDirectory> rank_scratch;
+  if (solver::process_rank() > 0) {
+    log::set_terminal(false);
+    rank_scratch.emplace(solver::process_rank());
+    output = rank_scratch->path.string();
+  }
   log::set_level(quiet     ? log::Level::quiet
                  : debug   ? log::Level::debug
                  : verbose ? log::Level::verbose

@@ -56,15 +56,15 @@ struct Outcome {
 };
 
 /// Runs `mortise <arguments>` in `dir`, stdout and stderr captured separately; `environment`:
-/// "NAME=value ..." set for the command; `launcher`: a command prefix ("mpirun -np 2 ").
+/// "NAME=value ..." set for the command.
 Outcome run_cli(const std::string& arguments, const fs::path& dir,
-                const std::string& environment = {}, const std::string& launcher = {}) {
+                const std::string& environment = {}) {
   static int call = 0;
   const fs::path out = dir / ("stdout_" + std::to_string(call) + ".txt");
   const fs::path err = dir / ("stderr_" + std::to_string(call++) + ".txt");
   const std::string command = (environment.empty() ? std::string() : "env " + environment + " ") +
-                              launcher + std::string(MORTISE_BINARY) + " " + arguments + " > " +
-                              out.string() + " 2> " + err.string();
+                              std::string(MORTISE_BINARY) + " " + arguments + " > " + out.string() +
+                              " 2> " + err.string();
   const int status = std::system(command.c_str());
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, read(out), read(err)};
 }
@@ -117,48 +117,33 @@ TEST(CommandLine, UsageErrorsHaveOneExitCode) {
   }
 }
 
-TEST(CommandLine, SeveralMpiProcessesAreRefusedOneRunsThePetscSolvers) {
+TEST(CommandLine, OneProcessRunsThePetscSolvers) {
   const fs::path dir = scratch();
   const fs::path input =
       write(dir / "cube.yaml",
             cube_input(3, gentle_load + "solver: {linear: {type: gamg, rtol: 1e-10}}\n"));
   // One process, the GAMG-preconditioned CG (PETSc, MPI as a singleton). Under ASan the
   // program needs the slow unwinder to attribute Open MPI's start-up allocations
-  // (examples_petsc_test.cpp says why).
+  // (examples_petsc_test.cpp says why). Several processes: processes_test.cpp.
   const std::string asan = "ASAN_OPTIONS=${ASAN_OPTIONS}:fast_unwind_on_malloc=0";
   const Outcome plain =
       run_cli("run " + input.string() + " -o " + (dir / "plain").string(), dir, asan);
   if (!solver::petsc_available()) {
     EXPECT_EQ(plain.exit_code, 3) << plain.err;
     EXPECT_THAT(plain.err, HasSubstr("needs PETSc"));
+    // Started as several MPI processes (as mpirun -np 2 sets Open MPI's variable): no MPI here.
+    const Outcome two = run_cli("run " + input.string() + " -o " + (dir / "two").string(), dir,
+                                "OMPI_COMM_WORLD_SIZE=2");
+    EXPECT_EQ(two.exit_code, 64) << two.err;
+    EXPECT_THAT(two.err, HasSubstr("started as 2 MPI processes, but this build has no PETSc"));
     return;
   }
   EXPECT_EQ(plain.exit_code, 0) << plain.out << plain.err;
   const nlohmann::json summary = summary_of(dir / "plain");
   EXPECT_EQ(summary["steps"][0]["linear_solver"], "gamg");
+  EXPECT_EQ(summary["processes"], 1);
   EXPECT_GT(summary["steps"][0]["iterations"][0]["krylov_iterations"].get<int>(), 0);
-  // As mpirun -np 2 starts it (Open MPI's and MPICH's variables): refused before anything is
-  // written.
-  for (const char* variable : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE"}) {
-    const Outcome o =
-        run_cli(std::string("run ") + input.string() + " -o " + (dir / "mpi").string(), dir,
-                std::string(variable) + "=2");
-    EXPECT_EQ(o.exit_code, 64) << o.out << o.err;
-    EXPECT_THAT(o.err, HasSubstr("started as 2 MPI processes"));
-    EXPECT_THAT(o.err, HasSubstr("distributed runs are not supported yet"));
-    EXPECT_FALSE(fs::exists(dir / "mpi" / "summary.json"));
-  }
-  // One process under mpirun is a normal run.
-  const Outcome one = run_cli("run " + input.string() + " -o " + (dir / "one").string(), dir,
-                              asan + " OMPI_COMM_WORLD_SIZE=1");
-  EXPECT_EQ(one.exit_code, 0) << one.out << one.err;
-  // And through mpirun itself, where installed (Open MPI comes with PETSc).
-  if (std::system("command -v mpirun > /dev/null 2>&1") == 0) {
-    const Outcome o = run_cli("run " + input.string() + " -o " + (dir / "mpirun").string(), dir, "",
-                              "mpirun --allow-run-as-root --oversubscribe -np 2 ");
-    EXPECT_EQ(o.exit_code, 64) << o.out << o.err;
-    EXPECT_THAT(o.err, HasSubstr("distributed runs are not supported yet"));
-  }
+  EXPECT_THAT(plain.out, HasSubstr("krylov "));
 }
 
 TEST(CommandLine, AnOutputDirectoryThatCannotBeCreatedIsExit4) {

@@ -12,6 +12,7 @@ namespace mortise::log {
 namespace {
 
 std::atomic<Level> current_level{Level::normal};
+std::atomic<bool> terminal_enabled{true};
 std::atomic<bool> file_open{false};
 
 std::mutex& output_mutex() {
@@ -33,6 +34,10 @@ Level file_level() {
 
 void set_level(Level new_level) {
   current_level = new_level;
+}
+
+void set_terminal(bool enabled) {
+  terminal_enabled = enabled;
 }
 
 Level level() {
@@ -71,7 +76,8 @@ bool wanted(Level message_level) {
 
 void emit(Level message_level, Stream stream, std::string_view prefix, std::string_view text) {
   std::lock_guard lock(output_mutex());
-  if (current_level.load() >= message_level || message_level == Level::quiet) {
+  if (terminal_enabled.load() &&
+      (current_level.load() >= message_level || message_level == Level::quiet)) {
     std::FILE* out = stream == Stream::out ? stdout : stderr;
     if (stream == Stream::err) std::fflush(stdout);  // keep the order of the two streams
     fmt::print(out, "{}{}\n", prefix, text);

@@ -18,6 +18,9 @@ enum class Level { quiet = 0, normal = 1, verbose = 2, debug = 3 };
 void set_level(Level level);
 /// The terminal's level.
 Level level();
+/// Whether anything is printed on the terminal (stdout, stderr); the log file is unaffected.
+/// Off on all but the first of several MPI processes (solver/processes.h).
+void set_terminal(bool enabled);
 
 /// Starts copying every printed line to `path` (truncated, or appended to with `append`; created
 /// with its directory). Replaces

@@ -36,6 +36,7 @@
 #include "mortise/problem/rigid_modes.h"
 #include "mortise/solver/blas_info.h"
 #include "mortise/solver/newton.h"
+#include "mortise/solver/processes.h"
 
 namespace mortise::problem {
 namespace {
@@ -606,9 +607,13 @@ RunResult run_logged(const input::ProblemConfig& config, const RunOptions& optio
   const std::filesystem::path restart_path = result.output_directory / restart_file_name;
   if (restart) check_restart(*restart, restart_path, text, config, mesh, tied);
   const MeshFingerprint mesh_fingerprint = fingerprint(mesh);
-  log::info("mortise: {} | {} nodes, {} cells, {} dofs, {} blocks, {} thread(s)",
+  log::info("mortise: {} | {} nodes, {} cells, {} dofs, {} blocks, {} thread(s){}",
             config.title.empty() ? config.source.filename().string() : config.title, mesh.n_nodes(),
-            mesh.n_cells(), model.n_dofs(), mesh.blocks.size(), omp_get_max_threads());
+            mesh.n_cells(), model.n_dofs(), mesh.blocks.size(), omp_get_max_threads(),
+            solver::process_count() > 1
+                ? fmt::format(", {} MPI processes (replicated model, distributed linear solve)",
+                              solver::process_count())
+                : std::string());
   const solver::BlasInfo blas = solver::blas_info();
   log::info("linear algebra: {} ({})", blas.name, blas.path);
   if (!blas.optimised)
@@ -626,6 +631,7 @@ RunResult run_logged(const input::ProblemConfig& config, const RunOptions& optio
       {"title", config.title},
       {"mesh", {{"nodes", mesh.n_nodes()}, {"cells", mesh.n_cells()}, {"dofs", model.n_dofs()}}},
       {"threads", omp_get_max_threads()},
+      {"processes", solver::process_count()},
       {"blas", {{"name", blas.name}, {"path", blas.path}, {"optimised", blas.optimised}}},
       {"steps", nlohmann::json::array()},
       {"cutbacks", nlohmann::json::array()},

@@ -13,6 +13,8 @@
 #include "mortise/base/log.h"
 #include "mortise/base/timer.h"
 #include "mortise/solver/pattern_record.h"
+#include "mortise/solver/petsc_runtime.h"
+#include "mortise/solver/processes.h"
 #endif
 
 namespace mortise::solver {
@@ -21,35 +23,7 @@ namespace mortise::solver {
 
 namespace {
 
-/// Throws mortise::Error with PETSc's message if `code` is an error.
-void check(PetscErrorCode code, std::string_view what) {
-  if (code == 0) return;
-  const char* text = nullptr;
-  char* specific = nullptr;
-  PetscErrorMessage(code, &text, &specific);
-  throw Error(fmt::format("PETSc failed in {}: {}{}{}", what, text ? text : "unknown error",
-                          specific && *specific ? ": " : "", specific ? specific : ""));
-}
-
-/// PETSc (and with it MPI) for the whole process: initialised on first use, finalised at exit.
-class PetscRuntime {
- public:
-  static void ensure() { static PetscRuntime runtime; }
-
- private:
-  PetscRuntime() {
-    // PETSc keeps argv: static storage. Its signal handlers would take over SIGSEGV, SIGFPE, ...
-    // from the program (and its SIGINT handling); its errors are returned, not printed.
-    static char program[] = "mortise";
-    static char no_signals[] = "-no_signal_handler";
-    static char* args[] = {program, no_signals, nullptr};
-    int argc = 2;
-    char** argv = args;
-    check(PetscInitialize(&argc, &argv, nullptr, nullptr), "PetscInitialize");
-    check(PetscPushErrorHandler(PetscReturnErrorHandler, nullptr), "PetscPushErrorHandler");
-  }
-  ~PetscRuntime() { PetscFinalize(); }
-};
+using petsc::check;
 
 std::string_view reason_name(KSPConvergedReason reason) {
   const char* s = KSPConvergedReasons[reason];
@@ -73,6 +47,14 @@ struct PetscSolver::Impl {
     const double* values = nullptr;
   } shared;
   NearNullSpace null_space;
+  /// Several processes: A is distributed, this process owns rows [row_begin, row_end); x_all
+  /// receives the whole solution (to_all), local_row_ptr / local_cols are A's owned rows.
+  bool distributed = false;
+  PetscInt row_begin = 0, row_end = 0;
+  std::vector<PetscInt> local_row_ptr, local_cols;
+  std::vector<PetscScalar> local_values;
+  Vec x_all = nullptr;
+  VecScatter to_all = nullptr;
   int configured_symmetric = -1;  ///< the symmetry the KSP's types were chosen for
   /// The Krylov tolerances after the user's options (-ksp_rtol, -ksp_atol, -ksp_max_it win).
   PetscReal rtol = 0, atol = 0, dtol = 0;
@@ -80,6 +62,8 @@ struct PetscSolver::Impl {
   bool options_reported = false;
 
   ~Impl() {
+    if (to_all) VecScatterDestroy(&to_all);
+    if (x_all) VecDestroy(&x_all);
     if (x) VecDestroy(&x);
     if (b) VecDestroy(&b);
     if (A) MatDestroy(&A);  // a view of the input matrix frees none of its arrays
@@ -88,6 +72,7 @@ struct PetscSolver::Impl {
   }
 
   bool iterative() const { return is_iterative(settings.kind); }
+  MPI_Comm communicator() const { return distributed ? PETSC_COMM_WORLD : PETSC_COMM_SELF; }
 
   /// A new PETSc matrix for A's pattern (compressed rows, the same entries).
   void build_matrix(const fem::SparseMatrix& M) {
@@ -145,6 +130,8 @@ struct PetscSolver::Impl {
   }
 
   void destroy_matrix() {
+    if (to_all) check(VecScatterDestroy(&to_all), "VecScatterDestroy");
+    if (x_all) check(VecDestroy(&x_all), "VecDestroy");
     if (A) check(MatDestroy(&A), "MatDestroy");
     if (b) check(VecDestroy(&b), "VecDestroy");
     if (x) check(VecDestroy(&x), "VecDestroy");
@@ -155,6 +142,64 @@ struct PetscSolver::Impl {
     attach_null_space();
     check(MatCreateVecs(A, &x, &b), "MatCreateVecs");
     check(KSPSetOperators(ksp, A, A), "KSPSetOperators");
+  }
+
+  /// Several processes: a distributed matrix of M's rows, this process's block of them (whole
+  /// nodal blocks), copied. Every process holds all of M (the replicated model, processes.h).
+  void build_distributed(const fem::SparseMatrix& M) {
+    const auto n = static_cast<PetscInt>(M.rows());
+    const int bs =
+        (null_space.block_size > 1 && n % null_space.block_size == 0) ? null_space.block_size : 1;
+    const PetscInt blocks = n / bs;
+    const int ranks = process_count(), rank = process_rank();
+    row_begin = bs * (blocks * rank / ranks);
+    row_end = bs * (blocks * (rank + 1) / ranks);
+    const PetscInt n_local = row_end - row_begin;
+    const int* outer = M.outerIndexPtr();
+    const int* inner = M.innerIndexPtr();
+    local_row_ptr.assign(static_cast<std::size_t>(n_local) + 1, 0);
+    for (PetscInt j = 0; j < n; ++j)
+      for (int p = outer[j]; p < outer[j + 1]; ++p)
+        if (inner[p] >= row_begin && inner[p] < row_end) ++local_row_ptr[inner[p] - row_begin + 1];
+    for (PetscInt i = 0; i < n_local; ++i) local_row_ptr[i + 1] += local_row_ptr[i];
+    const auto nnz = static_cast<std::size_t>(local_row_ptr.back());
+    local_cols.assign(nnz, 0);
+    csr_to_csc.assign(nnz, 0);
+    std::vector<PetscInt> next(local_row_ptr.begin(), local_row_ptr.end() - 1);
+    for (PetscInt j = 0; j < n; ++j)
+      for (int p = outer[j]; p < outer[j + 1]; ++p)
+        if (inner[p] >= row_begin && inner[p] < row_end) {
+          const PetscInt k = next[inner[p] - row_begin]++;
+          local_cols[k] = j;
+          csr_to_csc[k] = p;
+        }
+    local_values.resize(nnz);
+    for (std::size_t k = 0; k < nnz; ++k) local_values[k] = M.valuePtr()[csr_to_csc[k]];
+    destroy_matrix();
+    check(MatCreate(PETSC_COMM_WORLD, &A), "MatCreate");
+    check(MatSetSizes(A, n_local, n_local, n, n), "MatSetSizes");
+    if (bs > 1) check(MatSetBlockSize(A, bs), "MatSetBlockSize");
+    check(MatSetType(A, MATMPIAIJ), "MatSetType");
+    check(MatMPIAIJSetPreallocationCSR(A, local_row_ptr.data(), local_cols.data(),
+                                       local_values.data()),
+          "MatMPIAIJSetPreallocationCSR");
+    finish_matrix();
+    check(VecScatterCreateToAll(x, &to_all, &x_all), "VecScatterCreateToAll");
+  }
+
+  /// Several processes: M's new values (same pattern) into this process's rows of A.
+  void refresh_distributed(const fem::SparseMatrix& M) {
+    const double* v = M.valuePtr();
+    for (std::size_t k = 0; k < csr_to_csc.size(); ++k) local_values[k] = v[csr_to_csc[k]];
+    for (PetscInt i = 0; i + row_begin < row_end; ++i) {
+      const PetscInt row = row_begin + i;
+      const PetscInt begin = local_row_ptr[i];
+      check(MatSetValues(A, 1, &row, local_row_ptr[i + 1] - begin, local_cols.data() + begin,
+                         local_values.data() + begin, INSERT_VALUES),
+            "MatSetValues");
+    }
+    check(MatAssemblyBegin(A, MAT_FINAL_ASSEMBLY), "MatAssemblyBegin");
+    check(MatAssemblyEnd(A, MAT_FINAL_ASSEMBLY), "MatAssemblyEnd");
   }
 
   /// Copies the values of M (same pattern as A) into A.
@@ -182,14 +227,16 @@ struct PetscSolver::Impl {
     }
     std::vector<Vec> vecs(basis.size());
     for (std::size_t k = 0; k < basis.size(); ++k) {
-      check(VecCreateSeq(PETSC_COMM_SELF, n, &vecs[k]), "VecCreateSeq");
+      check(MatCreateVecs(A, &vecs[k], nullptr), "MatCreateVecs");
+      PetscInt lo = 0, hi = 0;
+      check(VecGetOwnershipRange(vecs[k], &lo, &hi), "VecGetOwnershipRange");
       PetscScalar* a = nullptr;
       check(VecGetArray(vecs[k], &a), "VecGetArray");
-      std::copy(basis[k].data(), basis[k].data() + n, a);
+      std::copy(basis[k].data() + lo, basis[k].data() + hi, a);
       check(VecRestoreArray(vecs[k], &a), "VecRestoreArray");
     }
     MatNullSpace space = nullptr;
-    check(MatNullSpaceCreate(PETSC_COMM_SELF, PETSC_FALSE, static_cast<PetscInt>(vecs.size()),
+    check(MatNullSpaceCreate(communicator(), PETSC_FALSE, static_cast<PetscInt>(vecs.size()),
                              vecs.data(), &space),
           "MatNullSpaceCreate");
     check(MatSetNearNullSpace(A, space), "MatSetNearNullSpace");
@@ -254,13 +301,14 @@ struct PetscSolver::Impl {
 };
 
 PetscSolver::PetscSolver(const LinearSolverSettings& settings) : impl_(std::make_unique<Impl>()) {
-  PetscRuntime::ensure();
+  petsc::ensure_initialized();
   Impl& s = *impl_;
   s.settings = settings;
   check(PetscOptionsCreate(&s.options), "PetscOptionsCreate");
   check(PetscOptionsInsertString(s.options, settings.petsc_options.c_str()),
         "reading solver.linear.petsc_options");
-  check(KSPCreate(PETSC_COMM_SELF, &s.ksp), "KSPCreate");
+  s.distributed = process_count() > 1;
+  check(KSPCreate(s.communicator(), &s.ksp), "KSPCreate");
   check(PetscObjectSetOptions(reinterpret_cast<PetscObject>(s.ksp), s.options),
         "PetscObjectSetOptions");
 }
@@ -272,17 +320,22 @@ void PetscSolver::factorize(const fem::SparseMatrix& M, bool symmetric, LinearSo
   MORTISE_CHECK(M.rows() == M.cols(), "internal error: a {}x{} system matrix", M.rows(), M.cols());
   // A symmetric matrix is used in place (its column storage is its row storage); any other is
   // copied into compressed rows.
-  const bool share = symmetric;
+  // Several processes: each copies its block of rows into the distributed matrix.
+  const bool share = symmetric && !s.distributed;
   const bool same = s.A && s.pattern.matches(M) && (share ? s.shares(M) : !s.shared.values);
   if (!same) {
     Timer timer;
-    if (share)
+    if (s.distributed)
+      s.build_distributed(M);
+    else if (share)
       s.share_matrix(M);
     else
       s.build_matrix(M);
     s.pattern.record(M);
     times.symbolic += timer.seconds();
     ++times.n_symbolic;
+  } else if (s.distributed) {
+    s.refresh_distributed(M);
   } else if (share) {
     // The values changed in place: a get/restore of the array tells PETSc so (its state
     // increases, the preconditioner or factorisation is set up again).
@@ -318,12 +371,28 @@ void PetscSolver::solve(const fem::Vector& rhs, fem::Vector& sol, double residua
   check(KSPSetTolerances(s.ksp, s.rtol, std::max(s.atol, 1e-3 * residual_target), s.dtol,
                          s.max_iterations),
         "KSPSetTolerances");
-  check(VecPlaceArray(s.b, const_cast<double*>(rhs.data())), "VecPlaceArray");  // read only
-  check(VecPlaceArray(s.x, sol.data()), "VecPlaceArray");
-  const PetscErrorCode code = KSPSolve(s.ksp, s.b, s.x);
-  VecResetArray(s.b);
-  VecResetArray(s.x);
-  check(code, "KSPSolve");
+  if (s.distributed) {
+    // This process's rows of b in, the whole x out (to every process).
+    PetscScalar* a = nullptr;
+    check(VecGetArray(s.b, &a), "VecGetArray");
+    std::copy(rhs.data() + s.row_begin, rhs.data() + s.row_end, a);
+    check(VecRestoreArray(s.b, &a), "VecRestoreArray");
+    check(KSPSolve(s.ksp, s.b, s.x), "KSPSolve");
+    check(VecScatterBegin(s.to_all, s.x, s.x_all, INSERT_VALUES, SCATTER_FORWARD),
+          "VecScatterBegin");
+    check(VecScatterEnd(s.to_all, s.x, s.x_all, INSERT_VALUES, SCATTER_FORWARD), "VecScatterEnd");
+    const PetscScalar* all = nullptr;
+    check(VecGetArrayRead(s.x_all, &all), "VecGetArrayRead");
+    std::copy(all, all + rhs.size(), sol.data());
+    check(VecRestoreArrayRead(s.x_all, &all), "VecRestoreArrayRead");
+  } else {
+    check(VecPlaceArray(s.b, const_cast<double*>(rhs.data())), "VecPlaceArray");  // read only
+    check(VecPlaceArray(s.x, sol.data()), "VecPlaceArray");
+    const PetscErrorCode code = KSPSolve(s.ksp, s.b, s.x);
+    VecResetArray(s.b);
+    VecResetArray(s.x);
+    check(code, "KSPSolve");
+  }
   KSPConvergedReason reason = KSP_CONVERGED_ITERATING;
   PetscInt iterations = 0;
   check(KSPGetConvergedReason(s.ksp, &reason), "KSPGetConvergedReason");

@@ -1,0 +1,94 @@
+#include "mortise/solver/processes.h"
+
+#include <cstdlib>
+
+#include "mortise/base/error.h"
+
+#if MORTISE_HAVE_PETSC
+#include "mortise/solver/petsc_runtime.h"
+#endif
+
+namespace mortise::solver {
+
+namespace {
+int rank = 0;
+int count = 1;
+}  // namespace
+
+#if MORTISE_HAVE_PETSC
+namespace petsc {
+
+void check(PetscErrorCode code, std::string_view what) {
+  if (code == 0) return;
+  const char* text = nullptr;
+  char* specific = nullptr;
+  PetscErrorMessage(code, &text, &specific);
+  throw Error(fmt::format("PETSc failed in {}: {}{}{}", what, text ? text : "unknown error",
+                          specific && *specific ? ": " : "", specific ? specific : ""));
+}
+
+namespace {
+class Runtime {
+ public:
+  static void ensure() { static Runtime runtime; }
+
+ private:
+  Runtime() {
+    // PETSc keeps argv: static storage. Its signal handlers would take over SIGSEGV, SIGFPE, ...
+    // from the program (and its SIGINT handling); its errors are returned, not printed.
+    static char program[] = "mortise";
+    static char no_signals[] = "-no_signal_handler";
+    static char* args[] = {program, no_signals, nullptr};
+    int argc = 2;
+    char** argv = args;
+    check(PetscInitialize(&argc, &argv, nullptr, nullptr), "PetscInitialize");
+    check(PetscPushErrorHandler(PetscReturnErrorHandler, nullptr), "PetscPushErrorHandler");
+  }
+  ~Runtime() { PetscFinalize(); }
+};
+}  // namespace
+
+void ensure_initialized() {
+  Runtime::ensure();
+}
+
+}  // namespace petsc
+#endif
+
+int launched_process_count() {
+  // Open MPI, MPICH (Hydra), PMIx launchers.
+  for (const char* variable : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_SIZE"})
+    if (const char* value = std::getenv(variable)) {
+      const int n = std::atoi(value);
+      if (n > 0) return n;
+    }
+  return 1;
+}
+
+void start_processes() {
+  const int launched = launched_process_count();
+  if (launched <= 1) return;
+#if MORTISE_HAVE_PETSC
+  petsc::ensure_initialized();
+  PetscMPIInt r = 0, n = 1;
+  petsc::check(MPI_Comm_rank(PETSC_COMM_WORLD, &r), "MPI_Comm_rank");
+  petsc::check(MPI_Comm_size(PETSC_COMM_WORLD, &n), "MPI_Comm_size");
+  rank = r;
+  count = n;
+#else
+  throw Error(fmt::format(
+      "mortise was started as {} MPI processes, but this build has no PETSc (and so no MPI): "
+      "run it as one process, or rebuild with libpetsc-real-dev installed",
+      launched));
+#endif
+}
+
+int process_rank() {
+  return rank;
+}
+
+int process_count() {
+  return count;
+}
+
+}  // namespace mortise::solver

@@ -1,0 +1,168 @@
+// Runs on several MPI processes (mpirun -np 2 and 3, oversubscribed on this 2-core machine):
+// the examples pass their checks with the distributed PETSc solvers, their results agree with
+// the one-process run to 1e-10, summary.json (written by process 0) says how many processes ran.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <unistd.h>
+
+#include "mortise/solver/linear_solver.h"
+
+namespace mortise {
+namespace {
+
+namespace fs = std::filesystem;
+
+const fs::path source_dir = MORTISE_SOURCE_DIR;
+
+fs::path scratch(const std::string& name) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("mortise_processes_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+bool have_mpirun() {
+  return std::system("command -v mpirun > /dev/null 2>&1") == 0;
+}
+
+/// `mortise run input -o out` on `processes` MPI processes (1: without mpirun); the exit code.
+int run(const fs::path& input, const fs::path& out, int processes) {
+  // Under ASan the slow unwinder keeps Open MPI's start-up allocations attributable to its
+  // libraries (suppressed in .ci/lsan.supp; examples_petsc_test.cpp says why).
+  std::string command = "env ASAN_OPTIONS=${ASAN_OPTIONS}:fast_unwind_on_malloc=0 ";
+  if (processes > 1)
+    command += "mpirun --allow-run-as-root --oversubscribe -np " + std::to_string(processes) + " ";
+  command += std::string(MORTISE_BINARY) + " run " + input.string() + " -o " + out.string() +
+             " > " + (out.string() + ".log") + " 2>&1";
+  const int status = std::system(command.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+/// The example's input with solver.linear replaced, written next to the outputs.
+fs::path with_linear_solver(const std::string& example, const std::string& linear,
+                            const fs::path& dir) {
+  YAML::Node root = YAML::LoadFile((source_dir / "examples" / example).string());
+  root["solver"]["linear"] = linear;
+  const fs::path path = dir / (fs::path(example).stem().string() + "_" + linear + ".yaml");
+  std::ofstream(path) << YAML::Dump(root) << '\n';
+  return path;
+}
+
+/// The column names of globals.csv.
+std::vector<std::string> globals_header(const fs::path& out) {
+  std::ifstream in(out / "globals.csv");
+  std::string line, cell;
+  std::getline(in, line);
+  std::vector<std::string> names;
+  std::stringstream ss(line);
+  while (std::getline(ss, cell, ',')) names.push_back(cell);
+  return names;
+}
+
+/// A column's quantity: its name without the component suffix (_x, _y, _z), so that a vector's
+/// components share one scale.
+std::string quantity(const std::string& column) {
+  const auto n = column.size();
+  if (n > 2 && column[n - 2] == '_' &&
+      (column[n - 1] == 'x' || column[n - 1] == 'y' || column[n - 1] == 'z'))
+    return column.substr(0, n - 2);
+  return column;
+}
+
+/// The rows of globals.csv (one per step; every column a number).
+std::vector<std::vector<double>> globals(const fs::path& out) {
+  std::ifstream in(out / "globals.csv");
+  std::string line;
+  std::getline(in, line);  // header
+  std::vector<std::vector<double>> rows;
+  while (std::getline(in, line)) {
+    std::vector<double> row;
+    std::stringstream ss(line);
+    std::string cell;
+    while (std::getline(ss, cell, ',')) row.push_back(std::stod(cell));
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+nlohmann::json summary(const fs::path& out) {
+  std::ifstream in(out / "summary.json");
+  return nlohmann::json::parse(in);
+}
+
+struct Case {
+  const char* example;
+  const char* linear;
+};
+
+class Processes : public ::testing::TestWithParam<Case> {};
+
+TEST_P(Processes, AgreeWithOneProcessAndPassTheChecks) {
+  if (!solver::petsc_available()) GTEST_SKIP() << "this build has no PETSc";
+  if (!have_mpirun()) GTEST_SKIP() << "no mpirun";
+  const Case c = GetParam();
+  const fs::path dir = scratch(fs::path(c.example).stem().string() + "_" + c.linear);
+  const fs::path input = with_linear_solver(c.example, c.linear, dir);
+  ASSERT_EQ(run(input, dir / "np1", 1), 0) << "one process failed; log in " << dir;
+  const auto reference = globals(dir / "np1");
+  ASSERT_FALSE(reference.empty());
+  for (int processes : {2, 3}) {
+    const fs::path out = dir / ("np" + std::to_string(processes));
+    EXPECT_EQ(run(input, out, processes), 0)
+        << processes << " processes: a check failed or the run stopped; see " << out << ".log";
+    const nlohmann::json s = summary(out);
+    EXPECT_EQ(s["status"], "ok");
+    EXPECT_EQ(s["processes"], processes);
+    for (const auto& check : s["checks"]) EXPECT_TRUE(check["passed"].get<bool>()) << check;
+    // Every global value of every step (reactions, contact forces, active-set sizes) as on one
+    // process, to 1e-10 of the largest magnitude of its quantity (all components, all steps),
+    // or 1e-12 absolute for quantities that are zero to round-off (the reactions on a loaded
+    // face, the penetration of an exact patch test).
+    const auto rows = globals(out);
+    const auto names = globals_header(out);
+    ASSERT_EQ(rows.size(), reference.size());
+    ASSERT_EQ(names.size(), reference.front().size());
+    for (std::size_t col = 0; col < reference.front().size(); ++col) {
+      double scale = 0;
+      for (std::size_t other = 0; other < names.size(); ++other)
+        if (quantity(names[other]) == quantity(names[col]))
+          for (const auto& r : reference) scale = std::max(scale, std::abs(r[other]));
+      for (std::size_t k = 0; k < rows.size(); ++k) {
+        ASSERT_EQ(rows[k].size(), reference[k].size());
+        EXPECT_LE(std::abs(rows[k][col] - reference[k][col]), 1e-10 * scale + 1e-12)
+            << processes << " processes, step row " << k << ", " << names[col];
+      }
+    }
+    // Process 0 wrote the log, and says how many processes ran.
+    std::ifstream log_file(out / "mortise.log");
+    const std::string log_text((std::istreambuf_iterator<char>(log_file)),
+                               std::istreambuf_iterator<char>());
+    EXPECT_THAT(log_text, ::testing::HasSubstr(std::to_string(processes) + " MPI processes"));
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Examples, Processes,
+                         ::testing::Values(Case{"cantilever/cantilever.yaml", "gamg"},
+                                           Case{"cantilever/cantilever.yaml", "mumps"},
+                                           Case{"contact_patch/contact_patch_hex8.yaml", "hypre"},
+                                           Case{"contact_patch/contact_patch_hex8.yaml", "mumps"}),
+                         [](const ::testing::TestParamInfo<Case>& param_info) {
+                           std::string n = fs::path(param_info.param.example).stem().string() +
+                                           "_" + param_info.param.linear;
+                           return n;
+                         });
+
+}  // namespace
+}  // namespace mortise
