@@ -47,16 +47,16 @@ asan: setup
 	@# condensed/saddle-point comparison of the contact patch runs it twice).
 	@ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=$(CURDIR)/.ci/lsan.supp \
 	  UBSAN_OPTIONS=print_stacktrace=1 ctest --preset asan \
-	  -E "Convergence|HertzStudy|Example.*(contact_patch|hertz|ironing)|SameAsSaddlePoint_contact_patch"
+	  -E "Convergence|HertzStudy|Example.*(contact_patch|hertz|ironing)|SameAsSaddlePoint_contact_patch|Processes.*contact_patch"
 
 # ThreadSanitizer on the threaded loops (assembly, stress recovery, sparsity, mesh checks), with
 # more threads than cores; clang + libomp + Archer (the tsan presets).
 TSAN_TESTS := tsan_canary problem_solid_model_test problem_stress_strain_test fem_sparsity_test mesh_validate_test \
-  contact_contact_geometry_test
+  contact_contact_geometry_test solver_petsc_solver_test
 tsan: setup
 	@cmake --preset tsan >/dev/null
 	@cmake --build --preset tsan -j $(JOBS) --target $(TSAN_TESTS)
-	@ctest --preset tsan -R "ThreadSanitizer|SolidModel|Recovery|Sparsity|Validate|ContactGeometryThreads"
+	@ctest --preset tsan -R "ThreadSanitizer|SolidModel|Recovery|Sparsity|Validate|ContactGeometryThreads|PetscUnavailable"
 
 # libFuzzer targets of the readers (docs/reliability.md, "Coverage-guided fuzzing"): FUZZ_TIME
 # seconds per target; fails on a crash, a leak, undefined behaviour or an input that takes over 20 s.
