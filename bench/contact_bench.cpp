@@ -73,9 +73,12 @@ void run_evaluate(benchmark::State& state, fem::CellType type, int n,
       mortar::exact_cell_degree(surfaces.slave_faces, surfaces.master_faces);
   options.points.search.gap = 1.0 / n;
   std::size_t entries = 0;
+  // The geometry and the workspace are kept between evaluations, as ContactInterface keeps
+  // them across Newton iterations.
+  contact::ContactWorkspace workspace;
+  contact::ContactGeometry g;
   for (auto _ : state) {
-    const contact::ContactGeometry g =
-        contact::evaluate_contact(surfaces, mesh.coordinates, z, flagged, axes, options);
+    contact::evaluate_contact(surfaces, mesh.coordinates, z, flagged, axes, options, workspace, g);
     entries = g.K_c.size();
     benchmark::DoNotOptimize(g.gap.data());
   }

@@ -89,18 +89,7 @@ double face_area(const mortar::Face<double>& f) {
   return area;
 }
 
-/// One thread's share of the face loop, in face order.
-struct FaceLoopOutput {
-  struct GapEntry {
-    Index row;  ///< local slave node
-    Index dof;
-    double value;
-  };
-  std::vector<Triplet> td, tm, K_c;
-  std::vector<std::pair<Index, double>> gap;  ///< (local slave node, weighted gap share)
-  std::vector<GapEntry> dgap;
-  Index linearized_faces = 0;
-};
+using FaceLoopOutput = ContactWorkspace::ThreadOutput;
 
 /// One thread's buffers of the face loop, reused from face to face.
 struct FaceLoopScratch {
@@ -114,6 +103,11 @@ struct FaceLoopScratch {
   std::array<mortar::Vec3T<mortar::AD>, fem::max_face_nodes> ad_normals;
   std::vector<mortar::PairPoints> kept;
   std::vector<Index> variable_dof;
+  /// The face's distinct master nodes (global ids, first appearance order), per pair master
+  /// node its slot among them, and K_c's master rows summed per slot.
+  std::vector<Index> master_nodes;
+  std::vector<int> master_slots;
+  std::vector<double> master_rows;
   /// The gap rows' normal part, merged per face: the nodes the face's nodal normals depend on
   /// (first appearance order), per (face node k, derivative block b) its slot, and per slot
   /// the three summed values of one row.
@@ -125,6 +119,15 @@ struct FaceLoopScratch {
 };
 
 }  // namespace
+
+void ContactWorkspace::ThreadOutput::clear() {
+  td.clear();
+  tm.clear();
+  K_c.clear();
+  gap.clear();
+  dgap.clear();
+  linearized_faces = 0;
+}
 
 Index ContactSurfaces::slave_local(Index global) const {
   return find_sorted(slave_nodes, global);
@@ -193,16 +196,28 @@ ContactGeometry evaluate_contact(const ContactSurfaces& surfaces,
                                  std::span<const char> linearize,
                                  std::span<const Vec3> reference_axes,
                                  const ContactGeometryOptions& options) {
+  ContactWorkspace workspace;
+  ContactGeometry g;
+  evaluate_contact(surfaces, coordinates, z, linearize, reference_axes, options, workspace, g);
+  return g;
+}
+
+void evaluate_contact(const ContactSurfaces& surfaces, std::span<const double> coordinates,
+                      std::span<const Vec3> z, std::span<const char> linearize,
+                      std::span<const Vec3> reference_axes, const ContactGeometryOptions& options,
+                      ContactWorkspace& workspace, ContactGeometry& g) {
   const Index ns = surfaces.n_slave();
   const Index nm = static_cast<Index>(surfaces.master_nodes.size());
   MORTISE_CHECK(static_cast<Index>(z.size()) == ns && static_cast<Index>(linearize.size()) == ns &&
                     static_cast<Index>(reference_axes.size()) == ns,
                 "internal error: contact evaluation needs one z, flag and axis per slave node");
-  ContactGeometry g;
   g.D.assign(ns, 0.0);
   g.gap.assign(ns, 0.0);
   g.dgap.resize(ns);
+  for (SparseRow& r : g.dgap) r.clear();
   g.dframe.resize(ns);
+  for (auto& d : g.dframe) d.clear();
+  g.linearized_faces = 0;
 
   // Nodal normals (with derivatives) and tangent frames.
   mortar::NodalNormalOptions normal_options;
@@ -239,14 +254,14 @@ ContactGeometry evaluate_contact(const ContactSurfaces& surfaces,
   mortar::InterfacePointsOptions point_options = options.points;
   point_options.opposing_only = true;
   point_options.opposing_limit = 0.1;
-  const mortar::InterfacePoints points = mortar::integrate_interface(
-      surfaces.slave_faces, surfaces.master_faces, coordinates, point_options);
+  mortar::InterfacePoints& points = workspace.points;
+  mortar::integrate_interface(surfaces.slave_faces, surfaces.master_faces, coordinates,
+                              point_options, points);
   g.statistics = points.statistics;
 
   mortar::FaceMatricesOptions face_options;
   face_options.kind = surfaces.kind;
   face_options.sliver_fraction = options.sliver_fraction;
-  std::vector<Triplet> td, tm;
   const bool surface_part = surfaces.formulation != Formulation::node_to_segment;
   // Edge-to-edge contact over a ridge: the slave faces beside the edge are not integrated against
   // the master faces across the ridge (feature_coupling.h, across_ridge_pairs).
@@ -265,7 +280,11 @@ ContactGeometry evaluate_contact(const ContactSurfaces& surfaces,
   // appends to its own outputs, merged afterwards in thread order = face order, so the result is
   // the serial one bit for bit, whatever the thread count.
   const int n_threads = n_faces >= 64 ? std::max(1, omp_get_max_threads()) : 1;
-  std::vector<FaceLoopOutput> outputs(static_cast<std::size_t>(n_threads));
+  std::vector<FaceLoopOutput>& outputs = workspace.threads;
+  outputs.resize(static_cast<std::size_t>(n_threads));
+  // The first thread's stiffness buffer is g's (its memory reused, no copy at the end).
+  std::swap(outputs[0].K_c, g.K_c);
+  for (FaceLoopOutput& o : outputs) o.clear();
   FirstError error;
 #pragma omp parallel num_threads(n_threads)
   {
@@ -339,10 +358,18 @@ ContactGeometry evaluate_contact(const ContactSurfaces& surfaces,
           ++out.linearized_faces;
           ws.linearized.resize(pairs.size());
           ws.master_counts.resize(pairs.size());
+          ws.master_nodes.clear();
+          ws.master_slots.clear();
           for (std::size_t p = 0; p < pairs.size(); ++p) {
             const mortar::FaceNodes& mf = surfaces.master_faces[pairs[p].master_face];
             const mortar::Face<double> master = mortar::gather_face(mf, coordinates);
             ws.master_counts[p] = mf.n_nodes();
+            for (int l = 0; l < mf.n_nodes(); ++l) {
+              const auto it =
+                  std::find(ws.master_nodes.begin(), ws.master_nodes.end(), mf.nodes[l]);
+              ws.master_slots.push_back(static_cast<int>(it - ws.master_nodes.begin()));
+              if (it == ws.master_nodes.end()) ws.master_nodes.push_back(mf.nodes[l]);
+            }
             if (fem::order(sf.type) == 1 && fem::order(mf.type) == 1) {
               // Linear faces: fixed-size derivatives over the coordinates only; the normals
               // enter by hand in pair_integrals_linear.
@@ -375,7 +402,7 @@ ContactGeometry evaluate_contact(const ContactSurfaces& surfaces,
                 ws.linearized[p]);
           }
           mortar::face_matrices(sf.type, ws.linearized, ws.master_counts, removed, area,
-                                face_options, fm);
+                                face_options, fm, ws.master_slots);
         }
         if (fm.status != mortar::FaceStatus::ok) continue;
 
@@ -399,15 +426,8 @@ ContactGeometry evaluate_contact(const ContactSurfaces& surfaces,
         std::vector<Index>& variable_dof = ws.variable_dof;
         variable_dof.assign(static_cast<std::size_t>(nv), -1);
         for (int v = 0; v < 3 * n; ++v) variable_dof[v] = 3 * sf.nodes[v / 3] + v % 3;
-        {
-          int offset = 6 * n;
-          for (std::size_t p = 0; p < pairs.size(); ++p) {
-            const mortar::FaceNodes& mf = surfaces.master_faces[pairs[p].master_face];
-            for (int v = 0; v < 3 * mf.n_nodes(); ++v)
-              variable_dof[offset + v] = 3 * mf.nodes[v / 3] + v % 3;
-            offset += 3 * mf.n_nodes();
-          }
-        }
+        for (int v = 6 * n; v < nv; ++v)
+          variable_dof[v] = 3 * ws.master_nodes[(v - 6 * n) / 3] + (v - 6 * n) % 3;
         // Gap rows of the face's nodes. The normal components' part is chained through the
         // normals' derivative blocks and summed per node before it is written (the normals of
         // neighbouring face nodes share most of their nodes).
@@ -491,19 +511,26 @@ ContactGeometry evaluate_contact(const ContactSurfaces& surfaces,
               for (int j = 0; j < n; ++j) s += z[row[j]][a] * dDN(j, k);
               if (s != 0.0) out.K_c.emplace_back(3 * sf.nodes[k] + a, col, s);
             }
+          // Master rows, summed per distinct master node of the face.
+          ws.master_rows.assign(ws.master_nodes.size() * n_components, 0.0);
+          const int* slot = ws.master_slots.data();
           for (std::size_t p = 0; p < pairs.size(); ++p) {
-            const mortar::FaceNodes& mf = surfaces.master_faces[pairs[p].master_face];
-            const int nmp = mf.n_nodes();
+            const int nmp = ws.master_counts[p];
             const Eigen::Map<const mortar::CouplingMatrix<double>> dM(
                 fm.dM[p].data() + static_cast<std::size_t>(v) * n * nmp, n, nmp);
-            for (int l = 0; l < nmp; ++l)
+            for (int l = 0; l < nmp; ++l, ++slot)
               for (int ia = 0; ia < n_components; ++ia) {
                 const int a = components[ia];
                 double s = 0.0;
                 for (int j = 0; j < n; ++j) s += z[row[j]][a] * dM(j, l);
-                if (s != 0.0) out.K_c.emplace_back(3 * mf.nodes[l] + a, col, -s);
+                ws.master_rows[*slot * n_components + ia] -= s;
               }
           }
+          for (std::size_t u = 0; u < ws.master_nodes.size(); ++u)
+            for (int ia = 0; ia < n_components; ++ia) {
+              const double s = ws.master_rows[u * n_components + ia];
+              if (s != 0.0) out.K_c.emplace_back(3 * ws.master_nodes[u] + components[ia], col, s);
+            }
         }
       } catch (const Error& e) {
         error.record(f, e.what());
@@ -511,7 +538,9 @@ ContactGeometry evaluate_contact(const ContactSurfaces& surfaces,
     }
   }
   error.rethrow();
-  // Merge in thread order (= face order).
+  // Merge in thread order (= face order), into the first thread's buffers.
+  std::vector<Triplet>& td = outputs[0].td;
+  std::vector<Triplet>& tm = outputs[0].tm;
   {
     std::size_t n_td = 0, n_tm = 0, n_kc = 0;
     for (const FaceLoopOutput& o : outputs) {
@@ -519,10 +548,8 @@ ContactGeometry evaluate_contact(const ContactSurfaces& surfaces,
       n_tm += o.tm.size();
       n_kc += o.K_c.size();
     }
-    // The first thread's buffers become the outputs (no copy; one thread: no copy at all).
-    td = std::move(outputs[0].td);
-    tm = std::move(outputs[0].tm);
-    g.K_c = std::move(outputs[0].K_c);
+    // The first thread's stiffness buffer goes back to g (no copy; one thread: no copy at all).
+    std::swap(g.K_c, outputs[0].K_c);
     td.reserve(n_td);
     tm.reserve(n_tm);
     g.K_c.reserve(n_kc);
@@ -544,11 +571,12 @@ ContactGeometry evaluate_contact(const ContactSurfaces& surfaces,
         g.K_c.insert(g.K_c.end(), o.K_c.begin(), o.K_c.end());
       }
       for (const FaceLoopOutput::GapEntry& e : o.dgap) g.dgap[e.row].add(e.dof, e.value);
-      o = FaceLoopOutput{};
+      if (t > 0) o.clear();
     }
   }
   // Line and point rows.
-  std::vector<Triplet> tf;
+  std::vector<Triplet>& tf = workspace.tf;
+  tf.clear();
   if (surfaces.formulation != Formulation::mortar) {
     FeatureCouplingOptions feature_options;
     feature_options.search_radius = options.points.search.gap;
@@ -565,7 +593,6 @@ ContactGeometry evaluate_contact(const ContactSurfaces& surfaces,
   for (Index j = 0; j < ns; ++j) g.D[j] = g.D_matrix.row(j).sum() + g.D_feature.row(j).sum();
   for (Index j = 0; j < ns; ++j)
     if (linearize[j]) g.dgap[j].compress();
-  return g;
 }
 
 }  // namespace mortise::contact

@@ -127,6 +127,29 @@ struct ContactGeometry {
   Index linearized_faces = 0;
 };
 
+/// The buffers of evaluate_contact that a caller keeps between evaluations (ContactInterface:
+/// across Newton iterations), so that the large outputs (the K_c triplets, the integration
+/// points) reuse their memory instead of being fresh pages every evaluation. Contents are
+/// scratch: only their capacity carries over.
+struct ContactWorkspace {
+  /// One thread's share of the face loop, in face order.
+  struct ThreadOutput {
+    struct GapEntry {
+      Index row;  ///< local slave node
+      Index dof;
+      double value;
+    };
+    std::vector<Triplet> td, tm, K_c;
+    std::vector<std::pair<Index, double>> gap;  ///< (local slave node, weighted gap share)
+    std::vector<GapEntry> dgap;
+    Index linearized_faces = 0;
+    void clear();
+  };
+  std::vector<ThreadOutput> threads;
+  mortar::InterfacePoints points;
+  std::vector<Triplet> tf;
+};
+
 /// Evaluates the interface at `coordinates` (3 per mesh node, current configuration). `z`: the
 /// multipliers per local slave node (for K_c), `linearize`: per local slave node, whether its
 /// derivative rows are needed (faces touching such a node, or a node with z != 0, are
@@ -136,5 +159,12 @@ ContactGeometry evaluate_contact(const ContactSurfaces& surfaces,
                                  std::span<const char> linearize,
                                  std::span<const Vec3> reference_axes,
                                  const ContactGeometryOptions& options);
+
+/// The same into `g` (overwritten; its K_c and gap rows keep their memory) with the caller's
+/// `workspace`: the result is identical to the version above.
+void evaluate_contact(const ContactSurfaces& surfaces, std::span<const double> coordinates,
+                      std::span<const Vec3> z, std::span<const char> linearize,
+                      std::span<const Vec3> reference_axes, const ContactGeometryOptions& options,
+                      ContactWorkspace& workspace, ContactGeometry& g);
 
 }  // namespace mortise::contact

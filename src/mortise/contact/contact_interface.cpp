@@ -292,7 +292,7 @@ void ContactInterface::evaluate(std::span<const double> u, std::span<const doubl
             x[3 * surfaces_.slave_nodes[j] + 1], x[3 * surfaces_.slave_nodes[j] + 2]);
   }
   // Pass 2: linearisation of the active nodes (and K_c at the current multipliers).
-  geometry_ = evaluate_contact(surfaces_, x, z_, active_, axes_, options_);
+  evaluate_contact(surfaces_, x, z_, active_, axes_, options_, workspace_, geometry_);
   last_x_ = std::move(x);
   if (solution_ == solver::ConstraintSolution::condensation &&
       surfaces_.formulation == Formulation::point_line_surface)

@@ -205,6 +205,7 @@ class ContactInterface {
   bool changed_ = false;
   int n_added_ = 0, n_removed_ = 0, n_ignored_ = 0;
   ContactGeometry geometry_;
+  ContactWorkspace workspace_;  ///< evaluate_contact's buffers, kept across Newton iterations
   std::vector<double> last_x_;  ///< coordinates of the last evaluation
 
   /// Condensation of point_line_surface (dual): built by evaluate() for that formulation.

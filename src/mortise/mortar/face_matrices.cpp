@@ -5,6 +5,8 @@
 #endif
 #include "mortise/mortar/face_matrices.h"
 
+#include <algorithm>
+
 #include <Eigen/Cholesky>
 
 #include "mortise/base/error.h"
@@ -119,28 +121,43 @@ void face_matrices(fem::CellType type, std::span<const PairIntegrals<double>> pa
 
 void face_matrices(fem::CellType type, std::span<const PairIntegrals<AD>> pairs,
                    std::span<const int> master_nodes, NodeMask removed, double face_area,
-                   const FaceMatricesOptions& options, FaceMatrices& out) {
+                   const FaceMatricesOptions& options, FaceMatrices& out,
+                   std::span<const int> master_slots) {
   MORTISE_CHECK(options.distribution == BoundaryDistribution::uniform,
                 "face_matrices: derivatives need the uniform boundary distribution");
   const int n = fem::n_nodes(type);
   const bool with_gap = !pairs.empty() && pairs[0].S.size() > 0;
   zero_outputs(n, master_nodes, with_gap, out);
-  // The face's variable space: slave x, slave normals, then each pair's master x.
+  // The face's variable space: slave x, slave normals, then the master nodes' slots.
   // Scratch reused from face to face (no allocation per face once grown).
-  thread_local std::vector<int> master_offset;
+  thread_local std::vector<int> slot_begin, slots, local_of;
   thread_local std::vector<double> dQ, dS;
   thread_local std::vector<CouplingMatrix<double>> R;
-  master_offset.resize(pairs.size());
-  int n_variables = 6 * n;
-  for (std::size_t p = 0; p < pairs.size(); ++p) {
-    master_offset[p] = n_variables;
-    n_variables += 3 * master_nodes[p];
+  slot_begin.resize(pairs.size() + 1);
+  slot_begin[0] = 0;
+  for (std::size_t p = 0; p < pairs.size(); ++p)
+    slot_begin[p + 1] = slot_begin[p] + master_nodes[p];
+  slots.resize(static_cast<std::size_t>(slot_begin.back()));
+  int n_slots = 0;
+  for (std::size_t i = 0; i < slots.size(); ++i) {
+    slots[i] = master_slots.empty() ? static_cast<int>(i) : master_slots[i];
+    n_slots = std::max(n_slots, slots[i] + 1);
   }
+  MORTISE_ASSERT(master_slots.empty() || master_slots.size() == slots.size(),
+                 "face_matrices: one slot per pair master node");
+  // Per pair and slot: the pair's local master node there, or -1.
+  local_of.assign(pairs.size() * static_cast<std::size_t>(n_slots), -1);
+  for (std::size_t p = 0; p < pairs.size(); ++p)
+    for (int l = 0; l < master_nodes[p]; ++l) local_of[p * n_slots + slots[slot_begin[p] + l]] = l;
+  const int n_variables = 6 * n + 3 * n_slots;
   // Pair-local AD index -> face variable.
   const auto face_variable = [&](std::size_t p, int local) {
     const int nm3 = 3 * master_nodes[p];
     if (local < 3 * n) return local;
-    if (local < 3 * n + nm3) return master_offset[p] + local - 3 * n;
+    if (local < 3 * n + nm3) {
+      const int m = local - 3 * n;
+      return 6 * n + 3 * slots[slot_begin[p] + m / 3] + m % 3;
+    }
     return 3 * n + local - 3 * n - nm3;
   };
   const int n2 = n * n;
@@ -231,12 +248,12 @@ void face_matrices(fem::CellType type, std::span<const PairIntegrals<AD>> pairs,
                                             n, nm);
       dM = dA * R[p];
       // dR_p for this variable: its pair-local AD index (-1: not a variable of pair p).
-      const int local = v < 3 * n   ? v
-                        : v < 6 * n ? v + 3 * nm  // normals follow the master coordinates
-                        : (v >= master_offset[p] && v < master_offset[p] + 3 * nm)
-                            ? 3 * n + v - master_offset[p]
-                            : -1;
-      if (local < 0) continue;
+      int local = v;
+      if (v >= 6 * n) {
+        const int l = local_of[p * n_slots + (v - 6 * n) / 3];
+        if (l < 0) continue;
+        local = 3 * n + 3 * l + (v - 6 * n) % 3;
+      }
       for (int l = 0; l < nm; ++l)
         for (int i = 0; i < n; ++i) {
           const AD& r = pairs[p].R(i, l);

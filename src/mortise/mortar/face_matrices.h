@@ -12,7 +12,8 @@
 // ill-conditioned for a dual basis; the effect on D is below that fraction).
 //
 // Derivatives are dense over the face's variable space: [slave coordinates (3 n) | slave
-// normals (3 n) | master coordinates of pair 0 (3 n_m0) | pair 1 | ...], from pair integrals
+// normals (3 n) | master coordinates of pair 0 (3 n_m0) | pair 1 | ...] (or of the face's
+// distinct master nodes, see master_slots below), from pair integrals
 // computed in AD with the pair layout of ad.h / pair_integrals.h.
 #include <span>
 #include <vector>
@@ -62,8 +63,14 @@ void face_matrices(fem::CellType type, std::span<const PairIntegrals<double>> pa
 
 /// With derivatives: `pairs` computed in AD with the pair layout, `master_nodes[p]` the node
 /// count of pair p's master face. BoundaryDistribution::by_integral is not supported here.
+/// `master_slots` (optional): per pair p, per master node l (concatenated in pair order), the
+/// node's slot among the face's distinct master nodes; the variable space then has one block
+/// per slot instead of one per pair ([slave x | slave normals | slot 0 | slot 1 | ...]), so
+/// master nodes shared by neighbouring master faces are one variable. Empty: one slot per pair
+/// node (the layout above).
 void face_matrices(fem::CellType type, std::span<const PairIntegrals<AD>> pairs,
                    std::span<const int> master_nodes, NodeMask removed, double face_area,
-                   const FaceMatricesOptions& options, FaceMatrices& out);
+                   const FaceMatricesOptions& options, FaceMatrices& out,
+                   std::span<const int> master_slots = {});
 
 }  // namespace mortise::mortar

@@ -49,6 +49,17 @@ InterfacePoints integrate_interface(std::span<const FaceNodes> slave_faces,
                                     std::span<const double> coordinates,
                                     const InterfacePointsOptions& options) {
   InterfacePoints out;
+  integrate_interface(slave_faces, master_faces, coordinates, options, out);
+  return out;
+}
+
+void integrate_interface(std::span<const FaceNodes> slave_faces,
+                         std::span<const FaceNodes> master_faces,
+                         std::span<const double> coordinates, const InterfacePointsOptions& options,
+                         InterfacePoints& out) {
+  out.storage.clear();
+  out.pairs.clear();
+  out.statistics = {};
   const std::vector<CandidatePair> candidates =
       find_candidate_pairs(slave_faces, master_faces, coordinates, options.search);
   out.statistics.candidates = static_cast<Index>(candidates.size());
@@ -90,7 +101,6 @@ InterfacePoints integrate_interface(std::span<const FaceNodes> slave_faces,
   out.face_begin.assign(slave_faces.size() + 1, 0);
   for (const PairPoints& p : out.pairs) ++out.face_begin[p.slave_face + 1];
   for (std::size_t f = 0; f < slave_faces.size(); ++f) out.face_begin[f + 1] += out.face_begin[f];
-  return out;
 }
 
 }  // namespace mortise::mortar

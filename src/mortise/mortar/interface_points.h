@@ -59,6 +59,13 @@ InterfacePoints integrate_interface(std::span<const FaceNodes> slave_faces,
                                     std::span<const double> coordinates,
                                     const InterfacePointsOptions& options = {});
 
+/// The same into `out` (overwritten; its storage keeps its memory, for callers that integrate
+/// the same interface repeatedly).
+void integrate_interface(std::span<const FaceNodes> slave_faces,
+                         std::span<const FaceNodes> master_faces,
+                         std::span<const double> coordinates, const InterfacePointsOptions& options,
+                         InterfacePoints& out);
+
 /// The cell-rule degree that integrates D and M exactly on flat faces with affine
 /// parametrisation: deg(Phi) + max(deg N_slave, deg N_master), at least 5 (tri3/quad4 5, quad8 6,
 /// quad9 8).
