@@ -112,34 +112,42 @@ void pair_integrals_linear(const Face<AD24>& slave, const Face<AD24>& master, Mu
       }
     }
     if (!with_gap) continue;
-    // n = sum N_k n_k (normals fixed here), x_s, x_m and their coordinate derivatives.
+    // n = sum N_k n_k (normals fixed here) and d = x_m - x_s. Their coordinate derivatives are
+    // combinations of the parameters' derivatives (through the tangents of n, x_s and x_m) plus,
+    // for d, the nodal unit directions -N_k (slave) and N_l (master); the gap's derivative
+    // dg = (n . dd + d . dn) / L - g (n . dn) / L^2 is formed from those coefficients.
     Vec3 n = Vec3::Zero(), d = Vec3::Zero();
-    Der dn[3], dd[3];
-    for (int c = 0; c < 3; ++c) {
-      dn[c].setZero();
-      dd[c].setZero();
-    }
+    Vec3 n_t[2] = {Vec3::Zero(), Vec3::Zero()};   // dn / dxi_s
+    Vec3 xs_t[2] = {Vec3::Zero(), Vec3::Zero()};  // dx_s / dxi_s
+    Vec3 xm_t[2] = {Vec3::Zero(), Vec3::Zero()};  // dx_m / dxi_m
     for (int k = 0; k < ns; ++k)
       for (int c = 0; c < 3; ++c) {
         n[c] += N[k] * normals[k][c];
-        dn[c] += normals[k][c] * Nd[k];
         d[c] -= N[k] * xs_nodes[k][c];
-        dd[c] -= xs_nodes[k][c] * Nd[k];
-        dd[c][3 * k + c] -= N[k];
+        for (int r = 0; r < 2; ++r) {
+          n_t[r][c] += dN[2 * k + r] * normals[k][c];
+          xs_t[r][c] += dN[2 * k + r] * xs_nodes[k][c];
+        }
       }
     for (int l = 0; l < nm; ++l)
       for (int c = 0; c < 3; ++c) {
         d[c] += Nm[l] * xm_nodes[l][c];
-        dd[c] += xm_nodes[l][c] * Nmd[l];
-        dd[c][3 * ns + 3 * l + c] += Nm[l];
+        for (int r = 0; r < 2; ++r) xm_t[r][c] += dNm[2 * l + r] * xm_nodes[l][c];
       }
     const double length = std::sqrt(n.dot(n));
     const double gap = d.dot(n) / length;
-    // dg = (n . dd + d . dn) / L - g (n . dn) / L^2
-    const Der dgap =
-        (n[0] * dd[0] + n[1] * dd[1] + n[2] * dd[2] + d[0] * dn[0] + d[1] * dn[1] + d[2] * dn[2]) /
-            length -
-        (gap / (length * length)) * (n[0] * dn[0] + n[1] * dn[1] + n[2] * dn[2]);
+    const double g_l2 = gap / (length * length);
+    double coefficient[4];
+    for (int r = 0; r < 2; ++r) {
+      coefficient[r] = (d.dot(n_t[r]) - n.dot(xs_t[r])) / length - g_l2 * n.dot(n_t[r]);
+      coefficient[2 + r] = n.dot(xm_t[r]) / length;
+    }
+    Der dgap =
+        coefficient[0] * ds0 + coefficient[1] * ds1 + coefficient[2] * dm0 + coefficient[3] * dm1;
+    for (int k = 0; k < ns; ++k)
+      for (int c = 0; c < 3; ++c) dgap[3 * k + c] -= N[k] * n[c] / length;
+    for (int l = 0; l < nm; ++l)
+      for (int c = 0; c < 3; ++c) dgap[3 * ns + 3 * l + c] += Nm[l] * n[c] / length;
     double g_normal[3];  // dg/dn_k = N_k (d / L - g n / L^2)
     for (int c = 0; c < 3; ++c) g_normal[c] = d[c] / length - gap * n[c] / (length * length);
     for (int j = 0; j < ns; ++j) {
