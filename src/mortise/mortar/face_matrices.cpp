@@ -76,10 +76,95 @@ void zero_outputs(int n, std::span<const int> master_nodes, bool with_gap, FaceM
 }
 
 /// Removes the (round-off) kept-kept off-diagonal entries of a dual D.
-void clean_dual_diagonal(NodeMask removed, Matrix& D) {
+template <typename MatrixType>
+void clean_dual_diagonal(NodeMask removed, MatrixType& D) {
   for (int j = 0; j < D.rows(); ++j)
     for (int k = 0; k < D.cols(); ++k)
       if (j != k && !((removed >> k) & 1u)) D(j, k) = 0.0;
+}
+
+/// What the derivative products of face_matrices read (the summed integrals' values and
+/// derivatives, the coefficients).
+struct DerivativeInputs {
+  std::span<const PairIntegrals<AD>> pairs;
+  std::span<const int> master_nodes;
+  std::span<const int> local_of;  ///< per pair and master slot: the pair's local node or -1
+  int n_slots;
+  NodeMask removed;
+  std::span<const double> dQ, dS;
+  const Matrix &Q, &A, &Q_inverse, &W;  ///< A before the modification W
+  std::span<const CouplingMatrix<double>> R;
+  const FaceVector<double>& S;
+  bool with_gap, dual;
+};
+
+/// Per face variable: dA' = W (diag(dQ 1) - A dQ) Q^-1 (dual) or 0 (standard), then
+/// dD = dA' Q + A' dQ, dM_p = dA' R_p + A' dR_p, dgap = dA' S + A' dS. N: the slave node count
+/// at compile time (fixed-size products) or Eigen::Dynamic.
+template <int N>
+void derivative_products(const DerivativeInputs& in, FaceMatrices& out) {
+  constexpr int cap = N == Eigen::Dynamic ? fem::max_face_nodes : N;
+  using MatN = Eigen::Matrix<double, N, N, Eigen::ColMajor, cap, cap>;
+  using VecN = Eigen::Matrix<double, N, 1, Eigen::ColMajor, cap, 1>;
+  const int n = out.n;
+  const int n2 = n * n;
+  const int n_variables = out.n_variables;
+  const MatN Q = in.Q, A = out.A, W = in.W;
+  const MatN Q_inverse = in.dual ? MatN(in.Q_inverse) : MatN::Zero(n, n);  // dual only
+  const MatN A0 = in.A;
+  const VecN S = in.with_gap ? VecN(in.S) : VecN::Zero(n);
+  const VecN ones = VecN::Ones(n);
+  const bool w_identity = W.isIdentity(0.0);  // nothing removed: skip the products with W
+  MatN dA(n, n), dQv(n, n), dX(n, n);
+  for (int v = 0; v < n_variables; ++v) {
+    if (v >= 3 * n && v < 6 * n) {
+      // A slave normal: Q and R (hence A, D and M) do not depend on it, only the gap does.
+      if (in.with_gap) {
+        Eigen::Map<VecN> dg(out.dgap.data() + static_cast<std::size_t>(v) * n, n);
+        dg = A * Eigen::Map<const VecN>(in.dS.data() + static_cast<std::size_t>(v) * n, n);
+      }
+      continue;
+    }
+    dQv = Eigen::Map<const MatN>(in.dQ.data() + static_cast<std::size_t>(v) * n2, n, n);
+    const bool q_moves = dQv.cwiseAbs().maxCoeff() != 0.0;
+    if (in.dual && q_moves) {
+      MatN inner = -A0 * dQv;
+      inner.diagonal() += dQv * ones;
+      if (w_identity)
+        dA = inner * Q_inverse;
+      else
+        dA = (W * inner) * Q_inverse;
+    } else {
+      dA.setZero();
+    }
+    dX = dA * Q + A * dQv;
+    if (in.dual) clean_dual_diagonal(in.removed, dX);
+    std::copy(dX.data(), dX.data() + n2, out.dD.data() + static_cast<std::size_t>(v) * n2);
+    for (std::size_t p = 0; p < in.pairs.size(); ++p) {
+      const int nm = in.master_nodes[p];
+      Eigen::Map<CouplingMatrix<double>> dM(out.dM[p].data() + static_cast<std::size_t>(v) * n * nm,
+                                            n, nm);
+      dM = dA * in.R[p];
+      // dR_p for this variable: its pair-local AD index (-1: not a variable of pair p).
+      int local = v;
+      if (v >= 6 * n) {
+        const int l = in.local_of[p * in.n_slots + (v - 6 * n) / 3];
+        if (l < 0) continue;
+        local = 3 * n + 3 * l + (v - 6 * n) % 3;
+      }
+      for (int l = 0; l < nm; ++l)
+        for (int i = 0; i < n; ++i) {
+          const AD& r = in.pairs[p].R(i, l);
+          if (local >= r.derivatives().size()) continue;
+          const double dr = r.derivatives()[local];
+          if (dr != 0.0) dM.col(l) += A.col(i) * dr;
+        }
+    }
+    if (in.with_gap) {
+      Eigen::Map<VecN> dg(out.dgap.data() + static_cast<std::size_t>(v) * n, n);
+      dg = dA * S + A * Eigen::Map<const VecN>(in.dS.data() + static_cast<std::size_t>(v) * n, n);
+    }
+  }
 }
 
 }  // namespace
@@ -214,60 +299,28 @@ void face_matrices(fem::CellType type, std::span<const PairIntegrals<AD>> pairs,
   for (std::size_t p = 0; p < pairs.size(); ++p)
     out.dM[p].assign(static_cast<std::size_t>(n_variables) * n * master_nodes[p], 0.0);
   if (with_gap) out.dgap.assign(static_cast<std::size_t>(n_variables) * n, 0.0);
-  const bool dual = options.kind == MultiplierKind::dual;
-  const bool w_identity = W.isIdentity(0.0);  // nothing removed: skip the products with W
-  Matrix dA(n, n), dQv(n, n), dX(n, n);
-  for (int v = 0; v < n_variables; ++v) {
-    if (v >= 3 * n && v < 6 * n) {
-      // A slave normal: Q and R (hence A, D and M) do not depend on it, only the gap does.
-      if (with_gap) {
-        Eigen::Map<FaceVector<double>> dg(out.dgap.data() + static_cast<std::size_t>(v) * n, n);
-        dg = out.A *
-             Eigen::Map<const FaceVector<double>>(dS.data() + static_cast<std::size_t>(v) * n, n);
-      }
-      continue;
-    }
-    dQv = Eigen::Map<const Matrix>(dQ.data() + static_cast<std::size_t>(v) * n2, n, n);
-    const bool q_moves = dQv.cwiseAbs().maxCoeff() != 0.0;
-    if (dual && q_moves) {
-      const Matrix inner =
-          (dQv * FaceVector<double>::Ones(n)).asDiagonal() * Matrix::Identity(n, n) - A * dQv;
-      if (w_identity)
-        dA = inner * Q_inverse;
-      else
-        dA = (W * inner) * Q_inverse;
-    } else {
-      dA.setZero();
-    }
-    dX = dA * Q + out.A * dQv;
-    if (dual) clean_dual_diagonal(removed, dX);
-    std::copy(dX.data(), dX.data() + n2, out.dD.data() + static_cast<std::size_t>(v) * n2);
-    for (std::size_t p = 0; p < pairs.size(); ++p) {
-      const int nm = master_nodes[p];
-      Eigen::Map<CouplingMatrix<double>> dM(out.dM[p].data() + static_cast<std::size_t>(v) * n * nm,
-                                            n, nm);
-      dM = dA * R[p];
-      // dR_p for this variable: its pair-local AD index (-1: not a variable of pair p).
-      int local = v;
-      if (v >= 6 * n) {
-        const int l = local_of[p * n_slots + (v - 6 * n) / 3];
-        if (l < 0) continue;
-        local = 3 * n + 3 * l + (v - 6 * n) % 3;
-      }
-      for (int l = 0; l < nm; ++l)
-        for (int i = 0; i < n; ++i) {
-          const AD& r = pairs[p].R(i, l);
-          if (local >= r.derivatives().size()) continue;
-          const double dr = r.derivatives()[local];
-          if (dr != 0.0) dM.col(l) += out.A.col(i) * dr;
-        }
-    }
-    if (with_gap) {
-      Eigen::Map<FaceVector<double>> dg(out.dgap.data() + static_cast<std::size_t>(v) * n, n);
-      dg = dA * S + out.A * Eigen::Map<const FaceVector<double>>(
-                                dS.data() + static_cast<std::size_t>(v) * n, n);
-    }
-  }
+  const DerivativeInputs in{pairs,
+                            master_nodes,
+                            local_of,
+                            n_slots,
+                            removed,
+                            dQ,
+                            dS,
+                            Q,
+                            A,
+                            Q_inverse,
+                            W,
+                            R,
+                            S,
+                            with_gap,
+                            options.kind == MultiplierKind::dual};
+  // Fixed-size kernels for the linear faces (tri3, quad4), dynamic ones otherwise.
+  if (n == 4)
+    derivative_products<4>(in, out);
+  else if (n == 3)
+    derivative_products<3>(in, out);
+  else
+    derivative_products<Eigen::Dynamic>(in, out);
 }
 
 }  // namespace mortise::mortar
