@@ -74,9 +74,12 @@ void run_evaluate(benchmark::State& state, fem::CellType type, int n,
   options.points.search.gap = 1.0 / n;
   std::size_t entries = 0;
   // The geometry and the workspace are kept between evaluations, as ContactInterface keeps
-  // them across Newton iterations.
+  // them across Newton iterations; one untimed evaluation first (the first Newton iteration's,
+  // which sizes the buffers), so that every timed one is a later iteration's, also when
+  // google-benchmark times a single iteration (n >= 64).
   contact::ContactWorkspace workspace;
   contact::ContactGeometry g;
+  contact::evaluate_contact(surfaces, mesh.coordinates, z, flagged, axes, options, workspace, g);
   for (auto _ : state) {
     contact::evaluate_contact(surfaces, mesh.coordinates, z, flagged, axes, options, workspace, g);
     entries = g.K_c.size();
