@@ -108,6 +108,11 @@ struct FaceLoopScratch {
   std::vector<Index> master_nodes;
   std::vector<int> master_slots;
   std::vector<double> master_rows;
+  /// Linear faces: the seeded master faces and each pair's point count, and the contraction
+  /// rows z_a and y_a = A'^T z_a (component-major).
+  std::vector<mortar::Face<mortar::AD24>> master_fx;
+  std::vector<int> point_begin;
+  std::vector<double> z_rows, y_rows;
   /// The gap rows' normal part, merged per face: the nodes the face's nodal normals depend on
   /// (first appearance order), per (face node k, derivative block b) its slot, and per slot
   /// the three summed values of one row.
@@ -342,6 +347,15 @@ void evaluate_contact(const ContactSurfaces& surfaces, std::span<const double> c
           ws.face_normals[i] = g.normal[local[i]];
           needs_derivatives = needs_derivatives || linearize[row[i]] || z[row[i]].squaredNorm() > 0;
         }
+        // The multiplier components that are not zero on the whole face (the others give no
+        // K_c entries).
+        int components[3];
+        int n_components = 0;
+        for (int a = 0; a < 3; ++a) {
+          bool any = false;
+          for (int j = 0; j < n; ++j) any = any || z[row[j]][a] != 0.0;
+          if (any) components[n_components++] = a;
+        }
         const mortar::Face<double> slave = mortar::gather_face(sf, coordinates);
         const double area = face_area(slave);
         mortar::FaceMatrices& fm = ws.fm;
@@ -360,49 +374,107 @@ void evaluate_contact(const ContactSurfaces& surfaces, std::span<const double> c
           ws.master_counts.resize(pairs.size());
           ws.master_nodes.clear();
           ws.master_slots.clear();
+          bool all_linear = fem::order(sf.type) == 1;
           for (std::size_t p = 0; p < pairs.size(); ++p) {
             const mortar::FaceNodes& mf = surfaces.master_faces[pairs[p].master_face];
-            const mortar::Face<double> master = mortar::gather_face(mf, coordinates);
             ws.master_counts[p] = mf.n_nodes();
+            all_linear = all_linear && fem::order(mf.type) == 1;
             for (int l = 0; l < mf.n_nodes(); ++l) {
               const auto it =
                   std::find(ws.master_nodes.begin(), ws.master_nodes.end(), mf.nodes[l]);
               ws.master_slots.push_back(static_cast<int>(it - ws.master_nodes.begin()));
               if (it == ws.master_nodes.end()) ws.master_nodes.push_back(mf.nodes[l]);
             }
-            if (fem::order(sf.type) == 1 && fem::order(mf.type) == 1) {
-              // Linear faces: fixed-size derivatives over the coordinates only; the normals
-              // enter by hand in pair_integrals_linear.
-              const mortar::Face<mortar::AD24> s_fx =
-                  mortar::seed_face_fixed<mortar::linear_pair_derivatives>(slave, 0);
-              const mortar::Face<mortar::AD24> m_fx =
-                  mortar::seed_face_fixed<mortar::linear_pair_derivatives>(master, 3 * n);
-              const int n_points = mortar::integrate_pair_linear(s_fx, m_fx, options.points.segment,
-                                                                 std::span(ws.fixed_points),
-                                                                 nullptr, pairs[p].points);
-              mortar::pair_integrals_linear(s_fx, m_fx, surfaces.kind,
-                                            std::span<const mortar::MortarPoint<mortar::AD24>>(
-                                                ws.fixed_points.data(), n_points),
-                                            std::span<const Vec3>(ws.face_normals.data(), n),
-                                            ws.linearized[p]);
-              continue;
-            }
-            if (ws.ad_points.empty()) ws.ad_points.resize(static_cast<std::size_t>(n_points_max));
-            const int n_d = 3 * (2 * n + mf.n_nodes());
-            const mortar::Face<mortar::AD> s_ad = mortar::seed_face(slave, 0, n_d);
-            const mortar::Face<mortar::AD> m_ad = mortar::seed_face(master, 3 * n, n_d);
-            mortar::seed_normals(std::span<const Vec3>(ws.face_normals.data(), n),
-                                 3 * (n + mf.n_nodes()), n_d, std::span(ws.ad_normals));
-            const int n_points =
-                mortar::integrate_pair(s_ad, m_ad, options.points.segment, std::span(ws.ad_points));
-            mortar::pair_integrals(
-                s_ad, m_ad, surfaces.kind,
-                std::span<const mortar::MortarPoint<mortar::AD>>(ws.ad_points.data(), n_points),
-                std::span<const mortar::Vec3T<mortar::AD>>(ws.ad_normals.data(), n),
-                ws.linearized[p]);
           }
+          const std::span<const Vec3> face_normals(ws.face_normals.data(), n);
+          bool contracted = false;
+          if (all_linear) {
+            // Linear faces: fixed-size derivatives over the coordinates only; the normals enter
+            // by hand in pair_integrals_linear. The points of every pair first: their Q values
+            // give the face's coefficients A', so that R's derivatives are only accumulated
+            // contracted with y_a = A'^T z_a (all K_c needs of them).
+            const mortar::Face<mortar::AD24> s_fx =
+                mortar::seed_face_fixed<mortar::linear_pair_derivatives>(slave, 0);
+            ws.master_fx.resize(pairs.size());
+            ws.point_begin.assign(pairs.size() + 1, 0);
+            const std::size_t per_pair = static_cast<std::size_t>(mortar::max_points(
+                options.points.segment, fem::CellType::quad4, fem::CellType::quad4));
+            if (ws.fixed_points.size() < per_pair * pairs.size())
+              ws.fixed_points.resize(per_pair * pairs.size());
+            mortar::FaceMatrix<double> Q = mortar::FaceMatrix<double>::Zero(n, n), Qp;
+            for (std::size_t p = 0; p < pairs.size(); ++p) {
+              const mortar::Face<double> master =
+                  mortar::gather_face(surfaces.master_faces[pairs[p].master_face], coordinates);
+              ws.master_fx[p] =
+                  mortar::seed_face_fixed<mortar::linear_pair_derivatives>(master, 3 * n);
+              const int n_points = mortar::integrate_pair_linear(
+                  s_fx, ws.master_fx[p], options.points.segment,
+                  std::span(ws.fixed_points).subspan(p * per_pair, per_pair), nullptr,
+                  pairs[p].points);
+              ws.point_begin[p + 1] = n_points;
+              mortar::linear_pair_q(sf.type,
+                                    std::span<const mortar::MortarPoint<mortar::AD24>>(
+                                        ws.fixed_points.data() + p * per_pair, n_points),
+                                    Qp);
+              Q += Qp;
+            }
+            mortar::FaceMatrix<double> A;
+            contracted = mortar::face_coefficients(sf.type, Q, removed, area, face_options, A);
+            if (contracted) {
+              ws.z_rows.resize(static_cast<std::size_t>(n_components) * n);
+              ws.y_rows.resize(static_cast<std::size_t>(n_components) * n);
+              for (int ia = 0; ia < n_components; ++ia)
+                for (int j = 0; j < n; ++j) {
+                  ws.z_rows[ia * n + j] = z[row[j]][components[ia]];
+                  double y = 0.0;
+                  for (int i = 0; i < n; ++i) y += A(i, j) * z[row[i]][components[ia]];
+                  ws.y_rows[ia * n + j] = y;
+                }
+            }
+            const mortar::LinearContraction y_contraction{n_components, ws.y_rows};
+            for (std::size_t p = 0; p < pairs.size(); ++p)
+              mortar::pair_integrals_linear(
+                  s_fx, ws.master_fx[p], surfaces.kind,
+                  std::span<const mortar::MortarPoint<mortar::AD24>>(
+                      ws.fixed_points.data() + p * per_pair, ws.point_begin[p + 1]),
+                  face_normals, ws.linearized[p], contracted ? &y_contraction : nullptr);
+          } else {
+            for (std::size_t p = 0; p < pairs.size(); ++p) {
+              const mortar::FaceNodes& mf = surfaces.master_faces[pairs[p].master_face];
+              const mortar::Face<double> master = mortar::gather_face(mf, coordinates);
+              if (fem::order(sf.type) == 1 && fem::order(mf.type) == 1) {
+                const mortar::Face<mortar::AD24> s_fx =
+                    mortar::seed_face_fixed<mortar::linear_pair_derivatives>(slave, 0);
+                const mortar::Face<mortar::AD24> m_fx =
+                    mortar::seed_face_fixed<mortar::linear_pair_derivatives>(master, 3 * n);
+                const int n_points = mortar::integrate_pair_linear(
+                    s_fx, m_fx, options.points.segment, std::span(ws.fixed_points), nullptr,
+                    pairs[p].points);
+                mortar::pair_integrals_linear(s_fx, m_fx, surfaces.kind,
+                                              std::span<const mortar::MortarPoint<mortar::AD24>>(
+                                                  ws.fixed_points.data(), n_points),
+                                              face_normals, ws.linearized[p]);
+                continue;
+              }
+              if (ws.ad_points.empty()) ws.ad_points.resize(static_cast<std::size_t>(n_points_max));
+              const int n_d = 3 * (2 * n + mf.n_nodes());
+              const mortar::Face<mortar::AD> s_ad = mortar::seed_face(slave, 0, n_d);
+              const mortar::Face<mortar::AD> m_ad = mortar::seed_face(master, 3 * n, n_d);
+              mortar::seed_normals(face_normals, 3 * (n + mf.n_nodes()), n_d,
+                                   std::span(ws.ad_normals));
+              const int n_points = mortar::integrate_pair(s_ad, m_ad, options.points.segment,
+                                                          std::span(ws.ad_points));
+              mortar::pair_integrals(
+                  s_ad, m_ad, surfaces.kind,
+                  std::span<const mortar::MortarPoint<mortar::AD>>(ws.ad_points.data(), n_points),
+                  std::span<const mortar::Vec3T<mortar::AD>>(ws.ad_normals.data(), n),
+                  ws.linearized[p]);
+            }
+          }
+          const mortar::LinearContraction z_contraction{n_components, ws.z_rows};
           mortar::face_matrices(sf.type, ws.linearized, ws.master_counts, removed, area,
-                                face_options, fm, ws.master_slots);
+                                face_options, fm, ws.master_slots,
+                                contracted ? &z_contraction : nullptr);
         }
         if (fm.status != mortar::FaceStatus::ok) continue;
 
@@ -484,15 +556,6 @@ void evaluate_contact(const ContactSurfaces& surfaces, std::span<const double> c
         const mortar::FaceMatrix<double> Tit =
             transformed ? transformation(sf.type) : mortar::FaceMatrix<double>();
         const int n2 = n * n;
-        // The multiplier components that are not zero on the whole face (the others give no
-        // K_c entries).
-        int components[3];
-        int n_components = 0;
-        for (int a = 0; a < 3; ++a) {
-          bool any = false;
-          for (int j = 0; j < n; ++j) any = any || z[row[j]][a] != 0.0;
-          if (any) components[n_components++] = a;
-        }
         if (n_components == 0) continue;
         mortar::FaceMatrix<double> dDN;
         for (int v = 0; v < nv; ++v) {
@@ -516,6 +579,14 @@ void evaluate_contact(const ContactSurfaces& surfaces, std::span<const double> c
           const int* slot = ws.master_slots.data();
           for (std::size_t p = 0; p < pairs.size(); ++p) {
             const int nmp = ws.master_counts[p];
+            if (!fm.dMz.empty()) {  // contracted: z_a^T dM directly
+              const double* dMz =
+                  fm.dMz[p].data() + static_cast<std::size_t>(v) * nmp * n_components;
+              for (int l = 0; l < nmp; ++l, ++slot)
+                for (int ia = 0; ia < n_components; ++ia)
+                  ws.master_rows[*slot * n_components + ia] -= dMz[l * n_components + ia];
+              continue;
+            }
             const Eigen::Map<const mortar::CouplingMatrix<double>> dM(
                 fm.dM[p].data() + static_cast<std::size_t>(v) * n * nmp, n, nmp);
             for (int l = 0; l < nmp; ++l, ++slot)

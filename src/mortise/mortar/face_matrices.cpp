@@ -73,6 +73,8 @@ void zero_outputs(int n, std::span<const int> master_nodes, bool with_gap, FaceM
   out.dD.clear();
   out.dM.clear();
   out.dgap.clear();
+  out.n_rows = 0;
+  out.dMz.clear();
 }
 
 /// Removes the (round-off) kept-kept off-diagonal entries of a dual D.
@@ -96,6 +98,7 @@ struct DerivativeInputs {
   std::span<const CouplingMatrix<double>> R;
   const FaceVector<double>& S;
   bool with_gap, dual;
+  const LinearContraction* contraction;  ///< rows z_a, or null
 };
 
 /// Per face variable: dA' = W (diag(dQ 1) - A dQ) Q^-1 (dual) or 0 (standard), then
@@ -140,7 +143,34 @@ void derivative_products(const DerivativeInputs& in, FaceMatrices& out) {
     dX = dA * Q + A * dQv;
     if (in.dual) clean_dual_diagonal(in.removed, dX);
     std::copy(dX.data(), dX.data() + n2, out.dD.data() + static_cast<std::size_t>(v) * n2);
-    for (std::size_t p = 0; p < in.pairs.size(); ++p) {
+    if (in.contraction != nullptr) {
+      // d(z_a^T M_p) = (z_a^T dA') R_p + d(Rz_p)_a.
+      const int n_c = in.contraction->n_rows;
+      double zdA[3][fem::max_face_nodes];
+      for (int a = 0; a < n_c; ++a)
+        for (int k = 0; k < n; ++k) {
+          double t = 0.0;
+          for (int j = 0; j < n; ++j) t += in.contraction->y[a * n + j] * dA(j, k);
+          zdA[a][k] = t;
+        }
+      for (std::size_t p = 0; p < in.pairs.size(); ++p) {
+        const int nm = in.master_nodes[p];
+        double* dMz = out.dMz[p].data() + static_cast<std::size_t>(v) * nm * n_c;
+        int local = v;
+        if (v >= 6 * n) {
+          const int l = in.local_of[p * in.n_slots + (v - 6 * n) / 3];
+          local = l < 0 ? -1 : 3 * n + 3 * l + (v - 6 * n) % 3;
+        }
+        for (int l = 0; l < nm; ++l)
+          for (int a = 0; a < n_c; ++a) {
+            double t = 0.0;
+            for (int k = 0; k < n; ++k) t += zdA[a][k] * in.R[p](k, l);
+            if (local >= 0) t += derivative(in.pairs[p].Rz(a, l), local);
+            dMz[l * n_c + a] = t;
+          }
+      }
+    }
+    for (std::size_t p = 0; p < in.pairs.size() && in.contraction == nullptr; ++p) {
       const int nm = in.master_nodes[p];
       Eigen::Map<CouplingMatrix<double>> dM(out.dM[p].data() + static_cast<std::size_t>(v) * n * nm,
                                             n, nm);
@@ -168,6 +198,20 @@ void derivative_products(const DerivativeInputs& in, FaceMatrices& out) {
 }
 
 }  // namespace
+
+bool face_coefficients(fem::CellType type, const FaceMatrix<double>& Q, NodeMask removed,
+                       double face_area, const FaceMatricesOptions& options,
+                       FaceMatrix<double>& A) {
+  FaceMatrices status;
+  const Matrix W = modification_matrix(type, options.kind, removed, options.distribution, {},
+                                       status.modification);
+  if (!covered(Q.sum(), face_area, options.sliver_fraction, status)) return false;
+  if (status.modification == FaceModification::all_removed) return false;
+  Matrix A0, Q_inverse;
+  if (!coefficients(options.kind, Q, A0, Q_inverse)) return false;
+  A = W * A0;
+  return true;
+}
 
 void face_matrices(fem::CellType type, std::span<const PairIntegrals<double>> pairs,
                    NodeMask removed, double face_area, const FaceMatricesOptions& options,
@@ -207,7 +251,7 @@ void face_matrices(fem::CellType type, std::span<const PairIntegrals<double>> pa
 void face_matrices(fem::CellType type, std::span<const PairIntegrals<AD>> pairs,
                    std::span<const int> master_nodes, NodeMask removed, double face_area,
                    const FaceMatricesOptions& options, FaceMatrices& out,
-                   std::span<const int> master_slots) {
+                   std::span<const int> master_slots, const LinearContraction* contraction) {
   MORTISE_CHECK(options.distribution == BoundaryDistribution::uniform,
                 "face_matrices: derivatives need the uniform boundary distribution");
   const int n = fem::n_nodes(type);
@@ -295,9 +339,16 @@ void face_matrices(fem::CellType type, std::span<const PairIntegrals<AD>> pairs,
   // dA' = W (diag(dQ 1) - A dQ) Q^-1 (dual) or 0 (standard), then the products.
   out.n_variables = n_variables;
   out.dD.assign(static_cast<std::size_t>(n_variables) * n2, 0.0);
-  out.dM.resize(pairs.size());
-  for (std::size_t p = 0; p < pairs.size(); ++p)
-    out.dM[p].assign(static_cast<std::size_t>(n_variables) * n * master_nodes[p], 0.0);
+  if (contraction != nullptr) {
+    out.n_rows = contraction->n_rows;
+    out.dMz.resize(pairs.size());
+    for (std::size_t p = 0; p < pairs.size(); ++p)
+      out.dMz[p].assign(static_cast<std::size_t>(n_variables) * master_nodes[p] * out.n_rows, 0.0);
+  } else {
+    out.dM.resize(pairs.size());
+    for (std::size_t p = 0; p < pairs.size(); ++p)
+      out.dM[p].assign(static_cast<std::size_t>(n_variables) * n * master_nodes[p], 0.0);
+  }
   if (with_gap) out.dgap.assign(static_cast<std::size_t>(n_variables) * n, 0.0);
   const DerivativeInputs in{pairs,
                             master_nodes,
@@ -313,7 +364,8 @@ void face_matrices(fem::CellType type, std::span<const PairIntegrals<AD>> pairs,
                             R,
                             S,
                             with_gap,
-                            options.kind == MultiplierKind::dual};
+                            options.kind == MultiplierKind::dual,
+                            contraction};
   // Fixed-size kernels for the linear faces (tri3, quad4), dynamic ones otherwise.
   if (n == 4)
     derivative_products<4>(in, out);

@@ -50,8 +50,12 @@ struct FaceMatrices {
   // dX[v * X.size() + i] (column-major i).
   int n_variables = 0;
   std::vector<double> dD;
-  std::vector<std::vector<double>> dM;
+  std::vector<std::vector<double>> dM;  ///< empty when contracted
   std::vector<double> dgap;
+  /// Contracted (pair integrals with Rz, rows z_a): per pair, d(z_a^T M_p)_l for variable v at
+  /// (v * n_m + l) * n_rows + a; dM is then not computed.
+  int n_rows = 0;
+  std::vector<std::vector<double>> dMz;
 };
 
 /// Values only. `pairs`: the face's pair integrals (any order; M follows it). `removed`: mask of
@@ -71,6 +75,16 @@ void face_matrices(fem::CellType type, std::span<const PairIntegrals<double>> pa
 void face_matrices(fem::CellType type, std::span<const PairIntegrals<AD>> pairs,
                    std::span<const int> master_nodes, NodeMask removed, double face_area,
                    const FaceMatricesOptions& options, FaceMatrices& out,
-                   std::span<const int> master_slots = {});
+                   std::span<const int> master_slots = {},
+                   const LinearContraction* contraction = nullptr);
+
+/// `contraction` above: the pairs come from pair_integrals_linear contracted with y_a = A'^T z_a
+/// (A' from face_coefficients), and `contraction` holds the rows z_a (n_rows x n): then only
+/// z_a^T dM_p is formed (dMz), from z_a^T dA' R_p + d(Rz_p).
+
+/// The multiplier coefficients A' = W A that face_matrices computes from the summed Q (values)
+/// of the face's pairs (the same operations); false if the face contributes nothing.
+bool face_coefficients(fem::CellType type, const FaceMatrix<double>& Q, NodeMask removed,
+                       double face_area, const FaceMatricesOptions& options, FaceMatrix<double>& A);
 
 }  // namespace mortise::mortar

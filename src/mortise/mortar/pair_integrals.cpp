@@ -53,9 +53,29 @@ void pair_integrals(const Face<T>& slave, const Face<T>& master, MultiplierKind 
   }
 }
 
+void linear_pair_q(fem::CellType slave_type, std::span<const MortarPoint<AD24>> points,
+                   FaceMatrix<double>& Q) {
+  // The same operations, in the same order, as pair_integrals_linear's values of Q.
+  const int ns = fem::n_nodes(slave_type);
+  double Qv[4][4] = {};
+  double N[4];
+  for (const MortarPoint<AD24>& p : points) {
+    const double s[2] = {p.xi_slave[0].value(), p.xi_slave[1].value()};
+    fem::shape_values(slave_type, s, N);
+    const double w = p.weight.value();
+    double av[4];
+    for (int j = 0; j < ns; ++j) av[j] = w * N[j];
+    for (int j = 0; j < ns; ++j)
+      for (int k = j; k < ns; ++k) Qv[j][k] += av[j] * N[k];
+  }
+  Q.resize(ns, ns);
+  for (int j = 0; j < ns; ++j)
+    for (int k = j; k < ns; ++k) Q(j, k) = Q(k, j) = Qv[j][k];
+}
+
 void pair_integrals_linear(const Face<AD24>& slave, const Face<AD24>& master, MultiplierKind kind,
                            std::span<const MortarPoint<AD24>> points, std::span<const Vec3> normals,
-                           PairIntegrals<AD>& out) {
+                           PairIntegrals<AD>& out, const LinearContraction* contraction) {
   using Der = Eigen::Matrix<double, linear_pair_derivatives, 1>;
   const int ns = slave.n_nodes(), nm = master.n_nodes();
   MORTISE_ASSERT(fem::order(slave.type) == 1 && fem::order(master.type) == 1 &&
@@ -73,12 +93,20 @@ void pair_integrals_linear(const Face<AD24>& slave, const Face<AD24>& master, Mu
     for (int c = 0; c < 3; ++c) xm_nodes[l][c] = master.x[l][c].value();
   double Qv[4][4] = {}, Rv[4][4] = {}, Sv[4] = {};
   double Sn[4][12] = {};  // dS_j / d(normal k, component c) at 3 k + c
-  Der Qd[4][4], Rd[4][4], Sd[4];
+  // Contracted: R's derivatives only as Rz_al = sum_j y_aj R_jl.
+  const int n_c = contraction != nullptr ? contraction->n_rows : 0;
+  MORTISE_ASSERT(
+      contraction == nullptr || (n_c <= 3 && static_cast<int>(contraction->y.size()) == n_c * ns),
+      "pair_integrals_linear: one contraction value per row and slave node");
+  Der Qd[4][4], Rd[4][4], Sd[4], Rzd[3][4];
   for (int j = 0; j < ns; ++j) {
     Sd[j].setZero();
     for (int k = 0; k < ns; ++k) Qd[j][k].setZero();
-    for (int l = 0; l < nm; ++l) Rd[j][l].setZero();
+    if (contraction == nullptr)
+      for (int l = 0; l < nm; ++l) Rd[j][l].setZero();
   }
+  for (int a = 0; a < n_c; ++a)
+    for (int l = 0; l < nm; ++l) Rzd[a][l].setZero();
   double N[4], dN[8], Nm[4], dNm[8];
   Der Nd[4], Nmd[4], ad[4];
   double av[4];
@@ -106,10 +134,22 @@ void pair_integrals_linear(const Face<AD24>& slave, const Face<AD24>& master, Mu
         Qv[j][k] += av[j] * N[k];
         Qd[j][k] += N[k] * ad[j] + av[j] * Nd[k];
       }
-      for (int l = 0; l < nm; ++l) {
-        Rv[j][l] += av[j] * Nm[l];
-        Rd[j][l] += Nm[l] * ad[j] + av[j] * Nmd[l];
+      for (int l = 0; l < nm; ++l) Rv[j][l] += av[j] * Nm[l];
+      if (contraction == nullptr)
+        for (int l = 0; l < nm; ++l) Rd[j][l] += Nm[l] * ad[j] + av[j] * Nmd[l];
+    }
+    for (int a = 0; a < n_c; ++a) {
+      // sum_j y_aj (N_j dw + w dN_j) and sum_j y_aj w N_j.
+      const double* y = contraction->y.data() + a * ns;
+      double yN = 0.0, yN0 = 0.0, yN1 = 0.0, yav = 0.0;
+      for (int j = 0; j < ns; ++j) {
+        yN += y[j] * N[j];
+        yN0 += y[j] * dN[2 * j];
+        yN1 += y[j] * dN[2 * j + 1];
+        yav += y[j] * av[j];
       }
+      const Der yad = yN * dw + (w * yN0) * ds0 + (w * yN1) * ds1;
+      for (int l = 0; l < nm; ++l) Rzd[a][l] += Nm[l] * yad + yav * Nmd[l];
     }
     if (!with_gap) continue;
     // n = sum N_k n_k (normals fixed here) and d = x_m - x_s. Their coordinate derivatives are
@@ -173,9 +213,23 @@ void pair_integrals_linear(const Face<AD24>& slave, const Face<AD24>& master, Mu
       put(Qv[j][k], Qd[j][k], nullptr, out.Q(j, k));
       if (k != j) out.Q(k, j) = out.Q(j, k);
     }
-    for (int l = 0; l < nm; ++l) put(Rv[j][l], Rd[j][l], nullptr, out.R(j, l));
+    for (int l = 0; l < nm; ++l) {
+      if (contraction == nullptr) {
+        put(Rv[j][l], Rd[j][l], nullptr, out.R(j, l));
+      } else {
+        out.R(j, l).value() = Rv[j][l];
+        out.R(j, l).derivatives().resize(0);
+      }
+    }
     if (with_gap) put(Sv[j], Sd[j], Sn[j], out.S(j));
   }
+  out.Rz.resize(n_c, contraction != nullptr ? nm : 0);
+  for (int a = 0; a < n_c; ++a)
+    for (int l = 0; l < nm; ++l) {
+      double v = 0.0;
+      for (int j = 0; j < ns; ++j) v += contraction->y[a * ns + j] * Rv[j][l];
+      put(v, Rzd[a][l], nullptr, out.Rz(a, l));
+    }
 }
 
 void seed_normals(std::span<const Vec3> normals, int offset, int n_derivatives,

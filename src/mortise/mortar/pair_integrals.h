@@ -31,6 +31,17 @@ struct PairIntegrals {
   FaceMatrix<T> Q;
   CouplingMatrix<T> R;
   FaceVector<T> S;  ///< empty without normals
+  /// Only from pair_integrals_linear with a contraction y (rows a): Rz_al = sum_j y_aj R_jl,
+  /// with derivatives; R then carries values only. Empty (0 x 0) otherwise.
+  CouplingMatrix<T> Rz;
+};
+
+/// Rows y_a (n_rows x n_s, row-major) that R's derivatives are only needed contracted with:
+/// for the contact stiffness, y_a = A'^T z_a (z_a: multiplier component a at the slave nodes,
+/// A' the face's multiplier coefficients), since z_a^T dM = z_a^T dA' R + y_a^T dR.
+struct LinearContraction {
+  int n_rows = 0;
+  std::span<const double> y;
 };
 
 /// Accumulates (overwrites) the pair integrals. `normals`: the slave face's nodal normals (one
@@ -46,9 +57,16 @@ void pair_integrals(const Face<T>& slave, const Face<T>& master, MultiplierKind 
 /// derivatives are added by hand. `out` has the pair layout of the AD version (slave
 /// coordinates, master coordinates, slave normals: 3 (2 n_s + n_m) derivatives), so it is
 /// interchangeable with pair_integrals on seeded AD faces and normals (equal to round-off).
+/// `contraction` (optional): R's derivatives only as out.Rz (see LinearContraction); R then
+/// carries values only.
 void pair_integrals_linear(const Face<AD24>& slave, const Face<AD24>& master, MultiplierKind kind,
                            std::span<const MortarPoint<AD24>> points, std::span<const Vec3> normals,
-                           PairIntegrals<AD>& out);
+                           PairIntegrals<AD>& out, const LinearContraction* contraction = nullptr);
+
+/// The values of pair_integrals_linear's Q for these points (the same operations, so the same
+/// bits): for the multiplier coefficients before the pair integrals' derivatives.
+void linear_pair_q(fem::CellType slave_type, std::span<const MortarPoint<AD24>> points,
+                   FaceMatrix<double>& Q);
 
 /// AD normals: normal i component c is variable offset + 3 i + c of n_derivatives.
 void seed_normals(std::span<const Vec3> normals, int offset, int n_derivatives,
