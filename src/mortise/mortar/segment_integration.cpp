@@ -260,6 +260,24 @@ namespace {
 
 using Der24 = Eigen::Matrix<double, linear_pair_derivatives, 1>;
 
+bool equal(const AD24& a, const AD24& b) {
+  return a.value() == b.value() && a.derivatives() == b.derivatives();
+}
+
+/// plane_point written out: x = centre + u t1 + v t2 with its derivatives.
+void plane_point_linear(const AuxiliaryPlane<AD24>& plane, const AD24& u, const AD24& v,
+                        Vec3T<AD24>& x) {
+  for (int c = 0; c < 3; ++c) {
+    const AD24& o = plane.centre[c];
+    const AD24& a = plane.t1[c];
+    const AD24& b = plane.t2[c];
+    x[c].value() = o.value() + a.value() * u.value() + b.value() * v.value();
+    x[c].derivatives() = o.derivatives() + u.value() * a.derivatives() +
+                         a.value() * u.derivatives() + v.value() * b.derivatives() +
+                         b.value() * v.derivatives();
+  }
+}
+
 /// Projection of the point p (derivatives dp) along d (derivatives dd) onto the linear face f
 /// whose coordinates are variables offset + 3 i + c: the values by project_along's Newton
 /// iteration plus one correction step, the derivatives by the implicit function theorem: with
@@ -350,13 +368,22 @@ int integrate_pair_linear(const Face<AD24>& slave, const Face<AD24>& master,
     const Vec3 n0 = vec_values(plane.normal);
     const Der24 dn0[3] = {plane.normal[0].derivatives(), plane.normal[1].derivatives(),
                           plane.normal[2].derivatives()};
+    // The triangles' vertices in 3D (a Gauss point is their barycentric combination): the fan
+    // shares the centre and each edge vertex with the previous triangle, so a vertex equal to
+    // the previous triangle's is not mapped again.
+    Vec3T<AD24> P[3], P_previous[3];
     for (int t = 0; t < n_t; ++t) {
       if (n_points + n_q > static_cast<int>(out.size())) return SegmentStatus::buffer_too_small;
-      // The triangle's vertices in 3D: a Gauss point is their barycentric combination.
-      Vec3T<AD24> P[3];
+      for (int k = 0; k < 3; ++k) P_previous[k] = P[k];
       for (int k = 0; k < 3; ++k) {
-        const AD24 uv[2] = {triangles[t].u[k], triangles[t].v[k]};
-        P[k] = plane_point(plane, uv);
+        const AD24& u = triangles[t].u[k];
+        const AD24& v = triangles[t].v[k];
+        const int same = t == 0 ? -1 : k == 0 ? 0 : k == 1 ? 2 : -1;
+        if (same >= 0 && equal(u, triangles[t - 1].u[same]) && equal(v, triangles[t - 1].v[same])) {
+          P[k] = P_previous[same];
+          continue;
+        }
+        plane_point_linear(plane, u, v, P[k]);
       }
       const double area = triangles[t].area.value();
       const Der24& darea = triangles[t].area.derivatives();
