@@ -45,6 +45,10 @@ template <typename T>
 T signed_area(const Polygon2<T>& p);
 
 /// Reverses the vertex order if the signed area (double value) is negative.
+/// The value of signed_area (the same bits), without derivatives.
+template <typename T>
+double signed_area_value(const Polygon2<T>& p);
+
 template <typename T>
 void make_counter_clockwise(Polygon2<T>& p);
 

@@ -53,7 +53,7 @@ SlaveCell<T> make_slave_cell(const SubFace<T>& s) {
     plane_coordinates(c.plane, s.x[i], uv);
     c.polygon.push(uv[0], uv[1]);
   }
-  c.area = value_of(signed_area(c.polygon));
+  c.area = signed_area_value(c.polygon);
   c.min_edge = min_edge_length(c.polygon);
   c.valid = c.area > 0.0;
   return c;
@@ -102,7 +102,7 @@ SegmentStatus for_each_cell(const Face<T>& slave, const Face<T>& master,
           m_lo[1] > s_hi[1] + tolerance || m_hi[1] < s_lo[1] - tolerance)
         continue;
       make_counter_clockwise(mp);
-      if (!(std::abs(value_of(signed_area(mp))) > options.area_tolerance * sc.area)) {
+      if (!(std::abs(signed_area_value(mp)) > options.area_tolerance * sc.area)) {
         status = SegmentStatus::degenerate;
         continue;
       }
@@ -114,7 +114,7 @@ SegmentStatus for_each_cell(const Face<T>& slave, const Face<T>& master,
         continue;
       }
       if (cs != ClipStatus::ok) continue;
-      if (!(value_of(signed_area(clipped)) > options.area_tolerance * sc.area)) continue;
+      if (!(signed_area_value(clipped) > options.area_tolerance * sc.area)) continue;
       const SegmentStatus cell_status = cell(sc.plane, clipped, slave_subs[i], ms);
       if (cell_status != SegmentStatus::ok) return cell_status;
       if (status == SegmentStatus::no_overlap) status = SegmentStatus::ok;
