@@ -26,22 +26,24 @@
 namespace mortise::contact {
 
 void SparseRow::compress() {
-  std::vector<std::size_t> order(dof.size());
-  std::iota(order.begin(), order.end(), std::size_t{0});
-  std::sort(order.begin(), order.end(),
-            [&](std::size_t a, std::size_t b) { return dof[a] < dof[b]; });
-  std::vector<Index> d;
-  std::vector<double> v;
-  for (std::size_t k : order) {
-    if (!d.empty() && d.back() == dof[k]) {
-      v.back() += value[k];
+  // Sorted as (dof, value) pairs in a reused buffer, merged back in place.
+  thread_local std::vector<std::pair<Index, double>> entries;
+  entries.resize(dof.size());
+  for (std::size_t k = 0; k < dof.size(); ++k) entries[k] = {dof[k], value[k]};
+  std::stable_sort(entries.begin(), entries.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::size_t n = 0;
+  for (const auto& [d, v] : entries) {
+    if (n > 0 && dof[n - 1] == d) {
+      value[n - 1] += v;
     } else {
-      d.push_back(dof[k]);
-      v.push_back(value[k]);
+      dof[n] = d;
+      value[n] = v;
+      ++n;
     }
   }
-  dof.swap(d);
-  value.swap(v);
+  dof.resize(n);
+  value.resize(n);
 }
 
 namespace {

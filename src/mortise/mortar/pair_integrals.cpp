@@ -124,7 +124,8 @@ void pair_integrals_linear(const Face<AD24>& slave, const Face<AD24>& master, Mu
     const double w = p.weight.value();
     const Der& dw = p.weight.derivatives();
     for (int k = 0; k < ns; ++k) Nd[k] = dN[2 * k] * ds0 + dN[2 * k + 1] * ds1;
-    for (int l = 0; l < nm; ++l) Nmd[l] = dNm[2 * l] * dm0 + dNm[2 * l + 1] * dm1;
+    if (contraction == nullptr)
+      for (int l = 0; l < nm; ++l) Nmd[l] = dNm[2 * l] * dm0 + dNm[2 * l + 1] * dm1;
     for (int j = 0; j < ns; ++j) {
       av[j] = w * N[j];
       ad[j] = N[j] * dw + w * Nd[j];
@@ -149,7 +150,8 @@ void pair_integrals_linear(const Face<AD24>& slave, const Face<AD24>& master, Mu
         yav += y[j] * av[j];
       }
       const Der yad = yN * dw + (w * yN0) * ds0 + (w * yN1) * ds1;
-      for (int l = 0; l < nm; ++l) Rzd[a][l] += Nm[l] * yad + yav * Nmd[l];
+      for (int l = 0; l < nm; ++l)
+        Rzd[a][l] += Nm[l] * yad + (yav * dNm[2 * l]) * dm0 + (yav * dNm[2 * l + 1]) * dm1;
     }
     if (!with_gap) continue;
     // n = sum N_k n_k (normals fixed here) and d = x_m - x_s. Their coordinate derivatives are
