@@ -134,6 +134,7 @@ void ContactWorkspace::ThreadOutput::clear() {
   gap.clear();
   dgap.clear();
   linearized_faces = 0;
+  projection_failures = 0;
 }
 
 Index ContactSurfaces::slave_local(Index global) const {
@@ -257,19 +258,33 @@ void evaluate_contact(const ContactSurfaces& surfaces, std::span<const double> c
           {d.of, d.block, g.frame[j].dt1_dn * d.block, g.frame[j].dt2_dn * d.block});
   }
 
-  // Integration points of every pair (values), grouped by slave face.
+  // The slave faces that are linearised: those touching a flagged node or a node with z != 0
+  // (through the multiplier rows their basis functions belong to).
+  const bool surface_part = surfaces.formulation != Formulation::node_to_segment;
+  std::vector<char>& linearized_face = workspace.linearized_face;
+  linearized_face.assign(surface_part ? surfaces.slave_faces.size() : 0, 0);
+  for (std::size_t f = 0; f < linearized_face.size(); ++f) {
+    const mortar::FaceNodes& sf = surfaces.slave_faces[f];
+    const Index target = surfaces.face_target.empty() ? -1 : surfaces.face_target[f];
+    for (int i = 0; i < sf.n_nodes() && !linearized_face[f]; ++i) {
+      const Index r = target >= 0 ? target : surfaces.slave_local(sf.nodes[i]);
+      linearized_face[f] = linearize[r] || z[r].squaredNorm() > 0;
+    }
+  }
+
+  // Integration points of every pair (values), grouped by slave face; for the linearised faces
+  // only which pairs overlap (the face loop integrates them with derivatives itself).
   mortar::InterfacePointsOptions point_options = options.points;
   point_options.opposing_only = true;
   point_options.opposing_limit = 0.1;
   mortar::InterfacePoints& points = workspace.points;
   mortar::integrate_interface(surfaces.slave_faces, surfaces.master_faces, coordinates,
-                              point_options, points);
+                              point_options, points, linearized_face);
   g.statistics = points.statistics;
 
   mortar::FaceMatricesOptions face_options;
   face_options.kind = surfaces.kind;
   face_options.sliver_fraction = options.sliver_fraction;
-  const bool surface_part = surfaces.formulation != Formulation::node_to_segment;
   // Edge-to-edge contact over a ridge: the slave faces beside the edge are not integrated against
   // the master faces across the ridge (feature_coupling.h, across_ridge_pairs).
   const std::vector<std::pair<Index, Index>> across =
@@ -342,12 +357,11 @@ void evaluate_contact(const ContactSurfaces& surfaces, std::span<const double> c
         // face's basis functions belongs to (its own node, or the face's target node).
         Index local[fem::max_face_nodes], row[fem::max_face_nodes];
         const Index target = surfaces.face_target.empty() ? -1 : surfaces.face_target[f];
-        bool needs_derivatives = false;
+        const bool needs_derivatives = linearized_face[f] != 0;
         for (int i = 0; i < n; ++i) {
           local[i] = surfaces.slave_local(sf.nodes[i]);
           row[i] = target >= 0 ? target : local[i];
           ws.face_normals[i] = g.normal[local[i]];
-          needs_derivatives = needs_derivatives || linearize[row[i]] || z[row[i]].squaredNorm() > 0;
         }
         // The multiplier components that are not zero on the whole face (the others give no
         // K_c entries).
@@ -409,10 +423,11 @@ void evaluate_contact(const ContactSurfaces& surfaces, std::span<const double> c
                   mortar::gather_face(surfaces.master_faces[pairs[p].master_face], coordinates);
               ws.master_fx[p] =
                   mortar::seed_face_fixed<mortar::linear_pair_derivatives>(master, 3 * n);
+              mortar::SegmentStatus status = mortar::SegmentStatus::ok;
               const int n_points = mortar::integrate_pair_linear(
                   s_fx, ws.master_fx[p], options.points.segment,
-                  std::span(ws.fixed_points).subspan(p * per_pair, per_pair), nullptr,
-                  pairs[p].points);
+                  std::span(ws.fixed_points).subspan(p * per_pair, per_pair), &status);
+              if (status == mortar::SegmentStatus::projection_failed) ++out.projection_failures;
               ws.point_begin[p + 1] = n_points;
               mortar::linear_pair_q(sf.type,
                                     std::span<const mortar::MortarPoint<mortar::AD24>>(
@@ -449,9 +464,10 @@ void evaluate_contact(const ContactSurfaces& surfaces, std::span<const double> c
                     mortar::seed_face_fixed<mortar::linear_pair_derivatives>(slave, 0);
                 const mortar::Face<mortar::AD24> m_fx =
                     mortar::seed_face_fixed<mortar::linear_pair_derivatives>(master, 3 * n);
+                mortar::SegmentStatus status = mortar::SegmentStatus::ok;
                 const int n_points = mortar::integrate_pair_linear(
-                    s_fx, m_fx, options.points.segment, std::span(ws.fixed_points), nullptr,
-                    pairs[p].points);
+                    s_fx, m_fx, options.points.segment, std::span(ws.fixed_points), &status);
+                if (status == mortar::SegmentStatus::projection_failed) ++out.projection_failures;
                 mortar::pair_integrals_linear(s_fx, m_fx, surfaces.kind,
                                               std::span<const mortar::MortarPoint<mortar::AD24>>(
                                                   ws.fixed_points.data(), n_points),
@@ -464,8 +480,10 @@ void evaluate_contact(const ContactSurfaces& surfaces, std::span<const double> c
               const mortar::Face<mortar::AD> m_ad = mortar::seed_face(master, 3 * n, n_d);
               mortar::seed_normals(face_normals, 3 * (n + mf.n_nodes()), n_d,
                                    std::span(ws.ad_normals));
+              mortar::SegmentStatus status = mortar::SegmentStatus::ok;
               const int n_points = mortar::integrate_pair(s_ad, m_ad, options.points.segment,
-                                                          std::span(ws.ad_points));
+                                                          std::span(ws.ad_points), &status);
+              if (status == mortar::SegmentStatus::projection_failed) ++out.projection_failures;
               mortar::pair_integrals(
                   s_ad, m_ad, surfaces.kind,
                   std::span<const mortar::MortarPoint<mortar::AD>>(ws.ad_points.data(), n_points),
@@ -637,6 +655,7 @@ void evaluate_contact(const ContactSurfaces& surfaces, std::span<const double> c
     for (std::size_t t = 0; t < outputs.size(); ++t) {
       FaceLoopOutput& o = outputs[t];
       g.linearized_faces += o.linearized_faces;
+      g.statistics.projection_failures += o.projection_failures;
       for (const auto& [j, v] : o.gap) g.gap[j] += v;
       if (t > 0) {
         td.insert(td.end(), o.td.begin(), o.td.end());

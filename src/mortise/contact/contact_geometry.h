@@ -123,6 +123,8 @@ struct ContactGeometry {
   };
   std::vector<std::vector<FrameDerivative>> dframe;
   std::vector<Triplet> K_c;  ///< global dofs x global dofs, contracted with the given z
+  /// The search and integration counts (the linearised faces: pairs with an integration cell;
+  /// their projection failures counted by the face loop).
   mortar::InterfaceStatistics statistics;
   Index linearized_faces = 0;
 };
@@ -143,10 +145,12 @@ struct ContactWorkspace {
     std::vector<std::pair<Index, double>> gap;  ///< (local slave node, weighted gap share)
     std::vector<GapEntry> dgap;
     Index linearized_faces = 0;
+    Index projection_failures = 0;  ///< pairs of linearised faces
     void clear();
   };
   std::vector<ThreadOutput> threads;
   mortar::InterfacePoints points;
+  std::vector<char> linearized_face;  ///< per slave face
   std::vector<Triplet> tf;
 };
 

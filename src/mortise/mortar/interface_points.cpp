@@ -56,7 +56,7 @@ InterfacePoints integrate_interface(std::span<const FaceNodes> slave_faces,
 void integrate_interface(std::span<const FaceNodes> slave_faces,
                          std::span<const FaceNodes> master_faces,
                          std::span<const double> coordinates, const InterfacePointsOptions& options,
-                         InterfacePoints& out) {
+                         InterfacePoints& out, std::span<const char> overlap_only) {
   out.storage.clear();
   out.pairs.clear();
   out.statistics = {};
@@ -82,6 +82,13 @@ void integrate_interface(std::span<const FaceNodes> slave_faces,
         !(slave_normal.dot(face_centre_normal(m)) < -options.opposing_limit))
       continue;
     SegmentStatus status = SegmentStatus::ok;
+    if (!overlap_only.empty() && overlap_only[c.slave]) {
+      const int cells = count_cells(s, m, options.segment, &status);
+      if (status == SegmentStatus::degenerate) ++out.statistics.degenerate;
+      if (cells > 0)
+        ranges.push_back({c.slave, c.master, static_cast<Index>(out.storage.size()), 0});
+      continue;
+    }
     const int n = integrate_pair(s, m, options.segment, std::span(buffer), &status);
     MORTISE_CHECK(status != SegmentStatus::buffer_too_small,
                   "internal error: mortar integration point buffer too small");

@@ -472,6 +472,20 @@ int integrate_pair_linear(const Face<AD24>& slave, const Face<AD24>& master,
   return n_points;
 }
 
+int count_cells(const Face<double>& slave, const Face<double>& master,
+                const SegmentOptions& options, SegmentStatus* status) {
+  int cells = 0;
+  SegmentStatus s = for_each_cell(slave, master, options,
+                                  [&](const AuxiliaryPlane<double>&, const Polygon2<double>&,
+                                      const SubFace<double>&, const SubFace<double>&) {
+                                    ++cells;
+                                    return SegmentStatus::ok;
+                                  });
+  if (s == SegmentStatus::ok && cells == 0) s = SegmentStatus::no_overlap;
+  if (status != nullptr) *status = s;
+  return cells;
+}
+
 double overlap_area(const Face<double>& slave, const Face<double>& master,
                     const SegmentOptions& options) {
   double area = 0.0;

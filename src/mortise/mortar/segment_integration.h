@@ -93,6 +93,12 @@ int integrate_pair_linear(const Face<AD24>& slave, const Face<AD24>& master,
                           SegmentStatus* status = nullptr,
                           std::span<const MortarPoint<double>> known = {});
 
+/// The number of integration cells integrate_pair would fill for this pair (clipped polygons
+/// above the area tolerance), without computing points; `status` (optional) as integrate_pair's
+/// except that projections are not attempted (ok when there is a cell).
+int count_cells(const Face<double>& slave, const Face<double>& master,
+                const SegmentOptions& options, SegmentStatus* status = nullptr);
+
 /// Area of the overlap of the pair on the auxiliary planes (sum over sub-face pairs).
 double overlap_area(const Face<double>& slave, const Face<double>& master,
                     const SegmentOptions& options = {});
