@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "mortise/base/error.h"
 #include "mortise/fem/quadrature.h"
@@ -287,9 +288,45 @@ void plane_point_linear(const AuxiliaryPlane<AD24>& plane, const AD24& u, const 
 /// converged projection of this point (the value pass's); when one Newton step from them moves
 /// them by less than 1e-12 they are used (that step gives alpha exactly, r being linear in it)
 /// and the iteration is skipped; otherwise the Newton iteration starts from `xi`.
+/// A face whose map is affine (tri3; quad4 whose warp (x0 - x1 + x2 - x3) / 4 is at the
+/// round-off level of its tangents: a parallelogram) projected along a fixed direction d:
+/// x(xi) - alpha d = origin + [a1 a2 -d] [xi; alpha], so [xi; alpha] = J^-1 (p - origin).
+struct AffineProjection {
+  bool valid = false;
+  Vec3 origin;
+  Mat3 Jinv;
+};
+
+AffineProjection affine_projection(const Face<double>& f, const Vec3& d) {
+  AffineProjection out;
+  Vec3 a1, a2;
+  if (f.type == fem::CellType::tri3) {
+    out.origin = f.x[0];
+    a1 = f.x[1] - f.x[0];
+    a2 = f.x[2] - f.x[0];
+  } else if (f.type == fem::CellType::quad4) {
+    const Vec3 warp = 0.25 * (f.x[0] - f.x[1] + f.x[2] - f.x[3]);
+    a1 = 0.25 * ((f.x[1] - f.x[0]) + (f.x[2] - f.x[3]));
+    a2 = 0.25 * ((f.x[3] - f.x[0]) + (f.x[2] - f.x[1]));
+    if (!(warp.norm() <= 8.0 * std::numeric_limits<double>::epsilon() * (a1.norm() + a2.norm())))
+      return out;
+    out.origin = 0.25 * (f.x[0] + f.x[1] + f.x[2] + f.x[3]);
+  } else {
+    return out;
+  }
+  Mat3 J;
+  J.col(0) = a1;
+  J.col(1) = a2;
+  J.col(2) = -d;
+  if (!(std::abs(J.determinant()) > 1e-300)) return out;
+  out.Jinv = J.inverse();
+  out.valid = true;
+  return out;
+}
+
 bool project_linear(const Face<double>& f, int offset, const Vec3& p, const Der24* dp,
                     const Vec3& d, const Der24* dd, const ProjectionOptions& options,
-                    const double* known, AD24* xi) {
+                    const double* known, AD24* xi, const AffineProjection& affine) {
   double s[2];
   double a = 0.0;
   Vec3 x, a1, a2;
@@ -303,7 +340,17 @@ bool project_linear(const Face<double>& f, int offset, const Vec3& p, const Der2
     Jinv = J.inverse();
   };
   bool from_known = false;
-  if (known != nullptr) {
+  if (affine.valid) {
+    // Closed form (the Newton iteration's limit to round-off).
+    const Vec3 sa = affine.Jinv * Vec3(p - affine.origin);
+    if (!(std::abs(sa[0]) < options.max_parameter && std::abs(sa[1]) < options.max_parameter))
+      return false;
+    s[0] = sa[0];
+    s[1] = sa[1];
+    a = sa[2];
+    Jinv = affine.Jinv;
+    from_known = true;
+  } else if (known != nullptr) {
     s[0] = known[0];
     s[1] = known[1];
     jacobian_inverse();
@@ -366,6 +413,8 @@ int integrate_pair_linear(const Face<AD24>& slave, const Face<AD24>& master,
     sub_face_centre_parameters(slave_sub, guess_s);
     sub_face_centre_parameters(master_sub, guess_m);
     const Vec3 n0 = vec_values(plane.normal);
+    const AffineProjection slave_affine = affine_projection(slave_v, n0);
+    const AffineProjection master_affine = affine_projection(master_v, n0);
     const Der24 dn0[3] = {plane.normal[0].derivatives(), plane.normal[1].derivatives(),
                           plane.normal[2].derivatives()};
     // The triangles' vertices in 3D (a Gauss point is their barycentric combination): the fan
@@ -405,16 +454,16 @@ int integrate_pair_linear(const Face<AD24>& slave, const Face<AD24>& master,
         const MortarPoint<double>* known_point =
             n_points < static_cast<int>(known.size()) ? &known[n_points] : nullptr;
         if (!project_linear(slave_v, 0, p, dp, n0, dn0, options.projection,
-                            known_point != nullptr ? known_point->xi_slave : nullptr,
-                            mp.xi_slave)) {
+                            known_point != nullptr ? known_point->xi_slave : nullptr, mp.xi_slave,
+                            slave_affine)) {
           projection_failed = true;
           continue;
         }
         mp.xi_master[0].value() = guess_m[0];
         mp.xi_master[1].value() = guess_m[1];
         if (!project_linear(master_v, 3 * ns, p, dp, n0, dn0, options.projection,
-                            known_point != nullptr ? known_point->xi_master : nullptr,
-                            mp.xi_master)) {
+                            known_point != nullptr ? known_point->xi_master : nullptr, mp.xi_master,
+                            master_affine)) {
           projection_failed = true;
           continue;
         }
