@@ -113,7 +113,7 @@ struct FaceLoopScratch {
   /// Linear faces: the seeded master faces and each pair's point count, and the contraction
   /// rows z_a and y_a = A'^T z_a (component-major).
   std::vector<mortar::Face<mortar::AD24>> master_fx;
-  std::vector<int> point_begin;
+  std::vector<int> point_counts;
   std::vector<double> z_rows, y_rows;
   /// The gap rows' normal part, merged per face: the nodes the face's nodal normals depend on
   /// (first appearance order), per (face node k, derivative block b) its slot, and per slot
@@ -412,7 +412,7 @@ void evaluate_contact(const ContactSurfaces& surfaces, std::span<const double> c
             const mortar::Face<mortar::AD24> s_fx =
                 mortar::seed_face_fixed<mortar::linear_pair_derivatives>(slave, 0);
             ws.master_fx.resize(pairs.size());
-            ws.point_begin.assign(pairs.size() + 1, 0);
+            ws.point_counts.resize(pairs.size());
             const std::size_t per_pair = static_cast<std::size_t>(mortar::max_points(
                 options.points.segment, fem::CellType::quad4, fem::CellType::quad4));
             if (ws.fixed_points.size() < per_pair * pairs.size())
@@ -428,7 +428,7 @@ void evaluate_contact(const ContactSurfaces& surfaces, std::span<const double> c
                   s_fx, ws.master_fx[p], options.points.segment,
                   std::span(ws.fixed_points).subspan(p * per_pair, per_pair), &status);
               if (status == mortar::SegmentStatus::projection_failed) ++out.projection_failures;
-              ws.point_begin[p + 1] = n_points;
+              ws.point_counts[p] = n_points;
               mortar::linear_pair_q(sf.type,
                                     std::span<const mortar::MortarPoint<mortar::AD24>>(
                                         ws.fixed_points.data() + p * per_pair, n_points),
@@ -453,7 +453,7 @@ void evaluate_contact(const ContactSurfaces& surfaces, std::span<const double> c
               mortar::pair_integrals_linear(
                   s_fx, ws.master_fx[p], surfaces.kind,
                   std::span<const mortar::MortarPoint<mortar::AD24>>(
-                      ws.fixed_points.data() + p * per_pair, ws.point_begin[p + 1]),
+                      ws.fixed_points.data() + p * per_pair, ws.point_counts[p]),
                   face_normals, ws.linearized[p], contracted ? &y_contraction : nullptr);
           } else {
             for (std::size_t p = 0; p < pairs.size(); ++p) {

@@ -84,7 +84,9 @@ int integrate_pair(const Face<T>& slave, const Face<T>& master, const SegmentOpt
 /// (the point on the plane as the barycentric combination of its triangle's vertices, the
 /// parameters by the implicit function theorem of the converged projections, the slave normal's
 /// cosine for quad4 in closed form), with no derivative arithmetic per Newton step. Equal to
-/// integrate_pair<AD24> to round-off, with the same statuses. `known`: optionally the points
+/// integrate_pair<AD24> to round-off, with the same statuses. Faces with an affine map (tri3,
+/// quad4 parallelograms to round-off) are projected in closed form (J^-1 once per cell) instead
+/// of by the Newton iteration. `known`: optionally the points
 /// of the same pair from integrate_pair<double> (the value pass), whose parameters then replace
 /// the projections' Newton iterations where they are converged for the point of the same index
 /// (a point order that differs only costs the iterations).
