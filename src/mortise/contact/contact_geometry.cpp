@@ -26,22 +26,24 @@
 namespace mortise::contact {
 
 void SparseRow::compress() {
-  std::vector<std::size_t> order(dof.size());
-  std::iota(order.begin(), order.end(), std::size_t{0});
-  std::sort(order.begin(), order.end(),
-            [&](std::size_t a, std::size_t b) { return dof[a] < dof[b]; });
-  std::vector<Index> d;
-  std::vector<double> v;
-  for (std::size_t k : order) {
-    if (!d.empty() && d.back() == dof[k]) {
-      v.back() += value[k];
+  // Sorted as (dof, value) pairs in a reused buffer, merged back in place.
+  thread_local std::vector<std::pair<Index, double>> entries;
+  entries.resize(dof.size());
+  for (std::size_t k = 0; k < dof.size(); ++k) entries[k] = {dof[k], value[k]};
+  std::stable_sort(entries.begin(), entries.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::size_t n = 0;
+  for (const auto& [d, v] : entries) {
+    if (n > 0 && dof[n - 1] == d) {
+      value[n - 1] += v;
     } else {
-      d.push_back(dof[k]);
-      v.push_back(value[k]);
+      dof[n] = d;
+      value[n] = v;
+      ++n;
     }
   }
-  dof.swap(d);
-  value.swap(v);
+  dof.resize(n);
+  value.resize(n);
 }
 
 namespace {
@@ -89,18 +91,7 @@ double face_area(const mortar::Face<double>& f) {
   return area;
 }
 
-/// One thread's share of the face loop, in face order.
-struct FaceLoopOutput {
-  struct GapEntry {
-    Index row;  ///< local slave node
-    Index dof;
-    double value;
-  };
-  std::vector<Triplet> td, tm, K_c;
-  std::vector<std::pair<Index, double>> gap;  ///< (local slave node, weighted gap share)
-  std::vector<GapEntry> dgap;
-  Index linearized_faces = 0;
-};
+using FaceLoopOutput = ContactWorkspace::ThreadOutput;
 
 /// One thread's buffers of the face loop, reused from face to face.
 struct FaceLoopScratch {
@@ -114,6 +105,16 @@ struct FaceLoopScratch {
   std::array<mortar::Vec3T<mortar::AD>, fem::max_face_nodes> ad_normals;
   std::vector<mortar::PairPoints> kept;
   std::vector<Index> variable_dof;
+  /// The face's distinct master nodes (global ids, first appearance order), per pair master
+  /// node its slot among them, and K_c's master rows summed per slot.
+  std::vector<Index> master_nodes;
+  std::vector<int> master_slots;
+  std::vector<double> master_rows;
+  /// Linear faces: the seeded master faces and each pair's point count, and the contraction
+  /// rows z_a and y_a = A'^T z_a (component-major).
+  std::vector<mortar::Face<mortar::AD24>> master_fx;
+  std::vector<int> point_counts;
+  std::vector<double> z_rows, y_rows;
   /// The gap rows' normal part, merged per face: the nodes the face's nodal normals depend on
   /// (first appearance order), per (face node k, derivative block b) its slot, and per slot
   /// the three summed values of one row.
@@ -125,6 +126,16 @@ struct FaceLoopScratch {
 };
 
 }  // namespace
+
+void ContactWorkspace::ThreadOutput::clear() {
+  td.clear();
+  tm.clear();
+  K_c.clear();
+  gap.clear();
+  dgap.clear();
+  linearized_faces = 0;
+  projection_failures = 0;
+}
 
 Index ContactSurfaces::slave_local(Index global) const {
   return find_sorted(slave_nodes, global);
@@ -193,16 +204,28 @@ ContactGeometry evaluate_contact(const ContactSurfaces& surfaces,
                                  std::span<const char> linearize,
                                  std::span<const Vec3> reference_axes,
                                  const ContactGeometryOptions& options) {
+  ContactWorkspace workspace;
+  ContactGeometry g;
+  evaluate_contact(surfaces, coordinates, z, linearize, reference_axes, options, workspace, g);
+  return g;
+}
+
+void evaluate_contact(const ContactSurfaces& surfaces, std::span<const double> coordinates,
+                      std::span<const Vec3> z, std::span<const char> linearize,
+                      std::span<const Vec3> reference_axes, const ContactGeometryOptions& options,
+                      ContactWorkspace& workspace, ContactGeometry& g) {
   const Index ns = surfaces.n_slave();
   const Index nm = static_cast<Index>(surfaces.master_nodes.size());
   MORTISE_CHECK(static_cast<Index>(z.size()) == ns && static_cast<Index>(linearize.size()) == ns &&
                     static_cast<Index>(reference_axes.size()) == ns,
                 "internal error: contact evaluation needs one z, flag and axis per slave node");
-  ContactGeometry g;
   g.D.assign(ns, 0.0);
   g.gap.assign(ns, 0.0);
   g.dgap.resize(ns);
+  for (SparseRow& r : g.dgap) r.clear();
   g.dframe.resize(ns);
+  for (auto& d : g.dframe) d.clear();
+  g.linearized_faces = 0;
 
   // Nodal normals (with derivatives) and tangent frames.
   mortar::NodalNormalOptions normal_options;
@@ -235,19 +258,33 @@ ContactGeometry evaluate_contact(const ContactSurfaces& surfaces,
           {d.of, d.block, g.frame[j].dt1_dn * d.block, g.frame[j].dt2_dn * d.block});
   }
 
-  // Integration points of every pair (values), grouped by slave face.
+  // The slave faces that are linearised: those touching a flagged node or a node with z != 0
+  // (through the multiplier rows their basis functions belong to).
+  const bool surface_part = surfaces.formulation != Formulation::node_to_segment;
+  std::vector<char>& linearized_face = workspace.linearized_face;
+  linearized_face.assign(surface_part ? surfaces.slave_faces.size() : 0, 0);
+  for (std::size_t f = 0; f < linearized_face.size(); ++f) {
+    const mortar::FaceNodes& sf = surfaces.slave_faces[f];
+    const Index target = surfaces.face_target.empty() ? -1 : surfaces.face_target[f];
+    for (int i = 0; i < sf.n_nodes() && !linearized_face[f]; ++i) {
+      const Index r = target >= 0 ? target : surfaces.slave_local(sf.nodes[i]);
+      linearized_face[f] = linearize[r] || z[r].squaredNorm() > 0;
+    }
+  }
+
+  // Integration points of every pair (values), grouped by slave face; for the linearised faces
+  // only which pairs overlap (the face loop integrates them with derivatives itself).
   mortar::InterfacePointsOptions point_options = options.points;
   point_options.opposing_only = true;
   point_options.opposing_limit = 0.1;
-  const mortar::InterfacePoints points = mortar::integrate_interface(
-      surfaces.slave_faces, surfaces.master_faces, coordinates, point_options);
+  mortar::InterfacePoints& points = workspace.points;
+  mortar::integrate_interface(surfaces.slave_faces, surfaces.master_faces, coordinates,
+                              point_options, points, linearized_face);
   g.statistics = points.statistics;
 
   mortar::FaceMatricesOptions face_options;
   face_options.kind = surfaces.kind;
   face_options.sliver_fraction = options.sliver_fraction;
-  std::vector<Triplet> td, tm;
-  const bool surface_part = surfaces.formulation != Formulation::node_to_segment;
   // Edge-to-edge contact over a ridge: the slave faces beside the edge are not integrated against
   // the master faces across the ridge (feature_coupling.h, across_ridge_pairs).
   const std::vector<std::pair<Index, Index>> across =
@@ -265,7 +302,11 @@ ContactGeometry evaluate_contact(const ContactSurfaces& surfaces,
   // appends to its own outputs, merged afterwards in thread order = face order, so the result is
   // the serial one bit for bit, whatever the thread count.
   const int n_threads = n_faces >= 64 ? std::max(1, omp_get_max_threads()) : 1;
-  std::vector<FaceLoopOutput> outputs(static_cast<std::size_t>(n_threads));
+  std::vector<FaceLoopOutput>& outputs = workspace.threads;
+  outputs.resize(static_cast<std::size_t>(n_threads));
+  // The first thread's stiffness buffer is g's (its memory reused, no copy at the end).
+  std::swap(outputs[0].K_c, g.K_c);
+  for (FaceLoopOutput& o : outputs) o.clear();
   FirstError error;
 #pragma omp parallel num_threads(n_threads)
   {
@@ -316,12 +357,20 @@ ContactGeometry evaluate_contact(const ContactSurfaces& surfaces,
         // face's basis functions belongs to (its own node, or the face's target node).
         Index local[fem::max_face_nodes], row[fem::max_face_nodes];
         const Index target = surfaces.face_target.empty() ? -1 : surfaces.face_target[f];
-        bool needs_derivatives = false;
+        const bool needs_derivatives = linearized_face[f] != 0;
         for (int i = 0; i < n; ++i) {
           local[i] = surfaces.slave_local(sf.nodes[i]);
           row[i] = target >= 0 ? target : local[i];
           ws.face_normals[i] = g.normal[local[i]];
-          needs_derivatives = needs_derivatives || linearize[row[i]] || z[row[i]].squaredNorm() > 0;
+        }
+        // The multiplier components that are not zero on the whole face (the others give no
+        // K_c entries).
+        int components[3];
+        int n_components = 0;
+        for (int a = 0; a < 3; ++a) {
+          bool any = false;
+          for (int j = 0; j < n; ++j) any = any || z[row[j]][a] != 0.0;
+          if (any) components[n_components++] = a;
         }
         const mortar::Face<double> slave = mortar::gather_face(sf, coordinates);
         const double area = face_area(slave);
@@ -339,43 +388,113 @@ ContactGeometry evaluate_contact(const ContactSurfaces& surfaces,
           ++out.linearized_faces;
           ws.linearized.resize(pairs.size());
           ws.master_counts.resize(pairs.size());
+          ws.master_nodes.clear();
+          ws.master_slots.clear();
+          bool all_linear = fem::order(sf.type) == 1;
           for (std::size_t p = 0; p < pairs.size(); ++p) {
             const mortar::FaceNodes& mf = surfaces.master_faces[pairs[p].master_face];
-            const mortar::Face<double> master = mortar::gather_face(mf, coordinates);
             ws.master_counts[p] = mf.n_nodes();
-            if (fem::order(sf.type) == 1 && fem::order(mf.type) == 1) {
-              // Linear faces: fixed-size derivatives over the coordinates only; the normals
-              // enter by hand in pair_integrals_linear.
-              const mortar::Face<mortar::AD24> s_fx =
-                  mortar::seed_face_fixed<mortar::linear_pair_derivatives>(slave, 0);
-              const mortar::Face<mortar::AD24> m_fx =
-                  mortar::seed_face_fixed<mortar::linear_pair_derivatives>(master, 3 * n);
-              const int n_points = mortar::integrate_pair_linear(s_fx, m_fx, options.points.segment,
-                                                                 std::span(ws.fixed_points),
-                                                                 nullptr, pairs[p].points);
-              mortar::pair_integrals_linear(s_fx, m_fx, surfaces.kind,
-                                            std::span<const mortar::MortarPoint<mortar::AD24>>(
-                                                ws.fixed_points.data(), n_points),
-                                            std::span<const Vec3>(ws.face_normals.data(), n),
-                                            ws.linearized[p]);
-              continue;
+            all_linear = all_linear && fem::order(mf.type) == 1;
+            for (int l = 0; l < mf.n_nodes(); ++l) {
+              const auto it =
+                  std::find(ws.master_nodes.begin(), ws.master_nodes.end(), mf.nodes[l]);
+              ws.master_slots.push_back(static_cast<int>(it - ws.master_nodes.begin()));
+              if (it == ws.master_nodes.end()) ws.master_nodes.push_back(mf.nodes[l]);
             }
-            if (ws.ad_points.empty()) ws.ad_points.resize(static_cast<std::size_t>(n_points_max));
-            const int n_d = 3 * (2 * n + mf.n_nodes());
-            const mortar::Face<mortar::AD> s_ad = mortar::seed_face(slave, 0, n_d);
-            const mortar::Face<mortar::AD> m_ad = mortar::seed_face(master, 3 * n, n_d);
-            mortar::seed_normals(std::span<const Vec3>(ws.face_normals.data(), n),
-                                 3 * (n + mf.n_nodes()), n_d, std::span(ws.ad_normals));
-            const int n_points =
-                mortar::integrate_pair(s_ad, m_ad, options.points.segment, std::span(ws.ad_points));
-            mortar::pair_integrals(
-                s_ad, m_ad, surfaces.kind,
-                std::span<const mortar::MortarPoint<mortar::AD>>(ws.ad_points.data(), n_points),
-                std::span<const mortar::Vec3T<mortar::AD>>(ws.ad_normals.data(), n),
-                ws.linearized[p]);
           }
+          const std::span<const Vec3> face_normals(ws.face_normals.data(), n);
+          bool contracted = false;
+          if (all_linear) {
+            // Linear faces: fixed-size derivatives over the coordinates only; the normals enter
+            // by hand in pair_integrals_linear. The points of every pair first: their Q values
+            // give the face's coefficients A', so that R's derivatives are only accumulated
+            // contracted with y_a = A'^T z_a (all K_c needs of them).
+            const mortar::Face<mortar::AD24> s_fx =
+                mortar::seed_face_fixed<mortar::linear_pair_derivatives>(slave, 0);
+            ws.master_fx.resize(pairs.size());
+            ws.point_counts.resize(pairs.size());
+            const std::size_t per_pair = static_cast<std::size_t>(mortar::max_points(
+                options.points.segment, fem::CellType::quad4, fem::CellType::quad4));
+            if (ws.fixed_points.size() < per_pair * pairs.size())
+              ws.fixed_points.resize(per_pair * pairs.size());
+            mortar::FaceMatrix<double> Q = mortar::FaceMatrix<double>::Zero(n, n), Qp;
+            for (std::size_t p = 0; p < pairs.size(); ++p) {
+              const mortar::Face<double> master =
+                  mortar::gather_face(surfaces.master_faces[pairs[p].master_face], coordinates);
+              ws.master_fx[p] =
+                  mortar::seed_face_fixed<mortar::linear_pair_derivatives>(master, 3 * n);
+              mortar::SegmentStatus status = mortar::SegmentStatus::ok;
+              const int n_points = mortar::integrate_pair_linear(
+                  s_fx, ws.master_fx[p], options.points.segment,
+                  std::span(ws.fixed_points).subspan(p * per_pair, per_pair), &status);
+              if (status == mortar::SegmentStatus::projection_failed) ++out.projection_failures;
+              ws.point_counts[p] = n_points;
+              mortar::linear_pair_q(sf.type,
+                                    std::span<const mortar::MortarPoint<mortar::AD24>>(
+                                        ws.fixed_points.data() + p * per_pair, n_points),
+                                    Qp);
+              Q += Qp;
+            }
+            mortar::FaceMatrix<double> A;
+            contracted = mortar::face_coefficients(sf.type, Q, removed, area, face_options, A);
+            if (contracted) {
+              ws.z_rows.resize(static_cast<std::size_t>(n_components) * n);
+              ws.y_rows.resize(static_cast<std::size_t>(n_components) * n);
+              for (int ia = 0; ia < n_components; ++ia)
+                for (int j = 0; j < n; ++j) {
+                  ws.z_rows[ia * n + j] = z[row[j]][components[ia]];
+                  double y = 0.0;
+                  for (int i = 0; i < n; ++i) y += A(i, j) * z[row[i]][components[ia]];
+                  ws.y_rows[ia * n + j] = y;
+                }
+            }
+            const mortar::LinearContraction y_contraction{n_components, ws.y_rows};
+            for (std::size_t p = 0; p < pairs.size(); ++p)
+              mortar::pair_integrals_linear(
+                  s_fx, ws.master_fx[p], surfaces.kind,
+                  std::span<const mortar::MortarPoint<mortar::AD24>>(
+                      ws.fixed_points.data() + p * per_pair, ws.point_counts[p]),
+                  face_normals, ws.linearized[p], contracted ? &y_contraction : nullptr);
+          } else {
+            for (std::size_t p = 0; p < pairs.size(); ++p) {
+              const mortar::FaceNodes& mf = surfaces.master_faces[pairs[p].master_face];
+              const mortar::Face<double> master = mortar::gather_face(mf, coordinates);
+              if (fem::order(sf.type) == 1 && fem::order(mf.type) == 1) {
+                const mortar::Face<mortar::AD24> s_fx =
+                    mortar::seed_face_fixed<mortar::linear_pair_derivatives>(slave, 0);
+                const mortar::Face<mortar::AD24> m_fx =
+                    mortar::seed_face_fixed<mortar::linear_pair_derivatives>(master, 3 * n);
+                mortar::SegmentStatus status = mortar::SegmentStatus::ok;
+                const int n_points = mortar::integrate_pair_linear(
+                    s_fx, m_fx, options.points.segment, std::span(ws.fixed_points), &status);
+                if (status == mortar::SegmentStatus::projection_failed) ++out.projection_failures;
+                mortar::pair_integrals_linear(s_fx, m_fx, surfaces.kind,
+                                              std::span<const mortar::MortarPoint<mortar::AD24>>(
+                                                  ws.fixed_points.data(), n_points),
+                                              face_normals, ws.linearized[p]);
+                continue;
+              }
+              if (ws.ad_points.empty()) ws.ad_points.resize(static_cast<std::size_t>(n_points_max));
+              const int n_d = 3 * (2 * n + mf.n_nodes());
+              const mortar::Face<mortar::AD> s_ad = mortar::seed_face(slave, 0, n_d);
+              const mortar::Face<mortar::AD> m_ad = mortar::seed_face(master, 3 * n, n_d);
+              mortar::seed_normals(face_normals, 3 * (n + mf.n_nodes()), n_d,
+                                   std::span(ws.ad_normals));
+              mortar::SegmentStatus status = mortar::SegmentStatus::ok;
+              const int n_points = mortar::integrate_pair(s_ad, m_ad, options.points.segment,
+                                                          std::span(ws.ad_points), &status);
+              if (status == mortar::SegmentStatus::projection_failed) ++out.projection_failures;
+              mortar::pair_integrals(
+                  s_ad, m_ad, surfaces.kind,
+                  std::span<const mortar::MortarPoint<mortar::AD>>(ws.ad_points.data(), n_points),
+                  std::span<const mortar::Vec3T<mortar::AD>>(ws.ad_normals.data(), n),
+                  ws.linearized[p]);
+            }
+          }
+          const mortar::LinearContraction z_contraction{n_components, ws.z_rows};
           mortar::face_matrices(sf.type, ws.linearized, ws.master_counts, removed, area,
-                                face_options, fm);
+                                face_options, fm, ws.master_slots,
+                                contracted ? &z_contraction : nullptr);
         }
         if (fm.status != mortar::FaceStatus::ok) continue;
 
@@ -399,15 +518,8 @@ ContactGeometry evaluate_contact(const ContactSurfaces& surfaces,
         std::vector<Index>& variable_dof = ws.variable_dof;
         variable_dof.assign(static_cast<std::size_t>(nv), -1);
         for (int v = 0; v < 3 * n; ++v) variable_dof[v] = 3 * sf.nodes[v / 3] + v % 3;
-        {
-          int offset = 6 * n;
-          for (std::size_t p = 0; p < pairs.size(); ++p) {
-            const mortar::FaceNodes& mf = surfaces.master_faces[pairs[p].master_face];
-            for (int v = 0; v < 3 * mf.n_nodes(); ++v)
-              variable_dof[offset + v] = 3 * mf.nodes[v / 3] + v % 3;
-            offset += 3 * mf.n_nodes();
-          }
-        }
+        for (int v = 6 * n; v < nv; ++v)
+          variable_dof[v] = 3 * ws.master_nodes[(v - 6 * n) / 3] + (v - 6 * n) % 3;
         // Gap rows of the face's nodes. The normal components' part is chained through the
         // normals' derivative blocks and summed per node before it is written (the normals of
         // neighbouring face nodes share most of their nodes).
@@ -464,15 +576,6 @@ ContactGeometry evaluate_contact(const ContactSurfaces& surfaces,
         const mortar::FaceMatrix<double> Tit =
             transformed ? transformation(sf.type) : mortar::FaceMatrix<double>();
         const int n2 = n * n;
-        // The multiplier components that are not zero on the whole face (the others give no
-        // K_c entries).
-        int components[3];
-        int n_components = 0;
-        for (int a = 0; a < 3; ++a) {
-          bool any = false;
-          for (int j = 0; j < n; ++j) any = any || z[row[j]][a] != 0.0;
-          if (any) components[n_components++] = a;
-        }
         if (n_components == 0) continue;
         mortar::FaceMatrix<double> dDN;
         for (int v = 0; v < nv; ++v) {
@@ -491,19 +594,34 @@ ContactGeometry evaluate_contact(const ContactSurfaces& surfaces,
               for (int j = 0; j < n; ++j) s += z[row[j]][a] * dDN(j, k);
               if (s != 0.0) out.K_c.emplace_back(3 * sf.nodes[k] + a, col, s);
             }
+          // Master rows, summed per distinct master node of the face.
+          ws.master_rows.assign(ws.master_nodes.size() * n_components, 0.0);
+          const int* slot = ws.master_slots.data();
           for (std::size_t p = 0; p < pairs.size(); ++p) {
-            const mortar::FaceNodes& mf = surfaces.master_faces[pairs[p].master_face];
-            const int nmp = mf.n_nodes();
+            const int nmp = ws.master_counts[p];
+            if (!fm.dMz.empty()) {  // contracted: z_a^T dM directly
+              const double* dMz =
+                  fm.dMz[p].data() + static_cast<std::size_t>(v) * nmp * n_components;
+              for (int l = 0; l < nmp; ++l, ++slot)
+                for (int ia = 0; ia < n_components; ++ia)
+                  ws.master_rows[*slot * n_components + ia] -= dMz[l * n_components + ia];
+              continue;
+            }
             const Eigen::Map<const mortar::CouplingMatrix<double>> dM(
                 fm.dM[p].data() + static_cast<std::size_t>(v) * n * nmp, n, nmp);
-            for (int l = 0; l < nmp; ++l)
+            for (int l = 0; l < nmp; ++l, ++slot)
               for (int ia = 0; ia < n_components; ++ia) {
                 const int a = components[ia];
                 double s = 0.0;
                 for (int j = 0; j < n; ++j) s += z[row[j]][a] * dM(j, l);
-                if (s != 0.0) out.K_c.emplace_back(3 * mf.nodes[l] + a, col, -s);
+                ws.master_rows[*slot * n_components + ia] -= s;
               }
           }
+          for (std::size_t u = 0; u < ws.master_nodes.size(); ++u)
+            for (int ia = 0; ia < n_components; ++ia) {
+              const double s = ws.master_rows[u * n_components + ia];
+              if (s != 0.0) out.K_c.emplace_back(3 * ws.master_nodes[u] + components[ia], col, s);
+            }
         }
       } catch (const Error& e) {
         error.record(f, e.what());
@@ -511,7 +629,9 @@ ContactGeometry evaluate_contact(const ContactSurfaces& surfaces,
     }
   }
   error.rethrow();
-  // Merge in thread order (= face order).
+  // Merge in thread order (= face order), into the first thread's buffers.
+  std::vector<Triplet>& td = outputs[0].td;
+  std::vector<Triplet>& tm = outputs[0].tm;
   {
     std::size_t n_td = 0, n_tm = 0, n_kc = 0;
     for (const FaceLoopOutput& o : outputs) {
@@ -519,10 +639,8 @@ ContactGeometry evaluate_contact(const ContactSurfaces& surfaces,
       n_tm += o.tm.size();
       n_kc += o.K_c.size();
     }
-    // The first thread's buffers become the outputs (no copy; one thread: no copy at all).
-    td = std::move(outputs[0].td);
-    tm = std::move(outputs[0].tm);
-    g.K_c = std::move(outputs[0].K_c);
+    // The first thread's stiffness buffer goes back to g (no copy; one thread: no copy at all).
+    std::swap(g.K_c, outputs[0].K_c);
     td.reserve(n_td);
     tm.reserve(n_tm);
     g.K_c.reserve(n_kc);
@@ -537,6 +655,7 @@ ContactGeometry evaluate_contact(const ContactSurfaces& surfaces,
     for (std::size_t t = 0; t < outputs.size(); ++t) {
       FaceLoopOutput& o = outputs[t];
       g.linearized_faces += o.linearized_faces;
+      g.statistics.projection_failures += o.projection_failures;
       for (const auto& [j, v] : o.gap) g.gap[j] += v;
       if (t > 0) {
         td.insert(td.end(), o.td.begin(), o.td.end());
@@ -544,11 +663,12 @@ ContactGeometry evaluate_contact(const ContactSurfaces& surfaces,
         g.K_c.insert(g.K_c.end(), o.K_c.begin(), o.K_c.end());
       }
       for (const FaceLoopOutput::GapEntry& e : o.dgap) g.dgap[e.row].add(e.dof, e.value);
-      o = FaceLoopOutput{};
+      if (t > 0) o.clear();
     }
   }
   // Line and point rows.
-  std::vector<Triplet> tf;
+  std::vector<Triplet>& tf = workspace.tf;
+  tf.clear();
   if (surfaces.formulation != Formulation::mortar) {
     FeatureCouplingOptions feature_options;
     feature_options.search_radius = options.points.search.gap;
@@ -565,7 +685,6 @@ ContactGeometry evaluate_contact(const ContactSurfaces& surfaces,
   for (Index j = 0; j < ns; ++j) g.D[j] = g.D_matrix.row(j).sum() + g.D_feature.row(j).sum();
   for (Index j = 0; j < ns; ++j)
     if (linearize[j]) g.dgap[j].compress();
-  return g;
 }
 
 }  // namespace mortise::contact

@@ -123,8 +123,35 @@ struct ContactGeometry {
   };
   std::vector<std::vector<FrameDerivative>> dframe;
   std::vector<Triplet> K_c;  ///< global dofs x global dofs, contracted with the given z
+  /// The search and integration counts (the linearised faces: pairs with an integration cell;
+  /// their projection failures counted by the face loop).
   mortar::InterfaceStatistics statistics;
   Index linearized_faces = 0;
+};
+
+/// The buffers of evaluate_contact that a caller keeps between evaluations (ContactInterface:
+/// across Newton iterations), so that the large outputs (the K_c triplets, the integration
+/// points) reuse their memory instead of being fresh pages every evaluation. Contents are
+/// scratch: only their capacity carries over.
+struct ContactWorkspace {
+  /// One thread's share of the face loop, in face order.
+  struct ThreadOutput {
+    struct GapEntry {
+      Index row;  ///< local slave node
+      Index dof;
+      double value;
+    };
+    std::vector<Triplet> td, tm, K_c;
+    std::vector<std::pair<Index, double>> gap;  ///< (local slave node, weighted gap share)
+    std::vector<GapEntry> dgap;
+    Index linearized_faces = 0;
+    Index projection_failures = 0;  ///< pairs of linearised faces
+    void clear();
+  };
+  std::vector<ThreadOutput> threads;
+  mortar::InterfacePoints points;
+  std::vector<char> linearized_face;  ///< per slave face
+  std::vector<Triplet> tf;
 };
 
 /// Evaluates the interface at `coordinates` (3 per mesh node, current configuration). `z`: the
@@ -136,5 +163,12 @@ ContactGeometry evaluate_contact(const ContactSurfaces& surfaces,
                                  std::span<const char> linearize,
                                  std::span<const Vec3> reference_axes,
                                  const ContactGeometryOptions& options);
+
+/// The same into `g` (overwritten; its K_c and gap rows keep their memory) with the caller's
+/// `workspace`: the result is identical to the version above.
+void evaluate_contact(const ContactSurfaces& surfaces, std::span<const double> coordinates,
+                      std::span<const Vec3> z, std::span<const char> linearize,
+                      std::span<const Vec3> reference_axes, const ContactGeometryOptions& options,
+                      ContactWorkspace& workspace, ContactGeometry& g);
 
 }  // namespace mortise::contact

@@ -12,7 +12,8 @@
 // ill-conditioned for a dual basis; the effect on D is below that fraction).
 //
 // Derivatives are dense over the face's variable space: [slave coordinates (3 n) | slave
-// normals (3 n) | master coordinates of pair 0 (3 n_m0) | pair 1 | ...], from pair integrals
+// normals (3 n) | master coordinates of pair 0 (3 n_m0) | pair 1 | ...] (or of the face's
+// distinct master nodes, see master_slots below), from pair integrals
 // computed in AD with the pair layout of ad.h / pair_integrals.h.
 #include <span>
 #include <vector>
@@ -49,8 +50,12 @@ struct FaceMatrices {
   // dX[v * X.size() + i] (column-major i).
   int n_variables = 0;
   std::vector<double> dD;
-  std::vector<std::vector<double>> dM;
+  std::vector<std::vector<double>> dM;  ///< empty when contracted
   std::vector<double> dgap;
+  /// Contracted (pair integrals with Rz, rows z_a): per pair, d(z_a^T M_p)_l for variable v at
+  /// (v * n_m + l) * n_rows + a; dM is then not computed.
+  int n_rows = 0;
+  std::vector<std::vector<double>> dMz;
 };
 
 /// Values only. `pairs`: the face's pair integrals (any order; M follows it). `removed`: mask of
@@ -62,8 +67,24 @@ void face_matrices(fem::CellType type, std::span<const PairIntegrals<double>> pa
 
 /// With derivatives: `pairs` computed in AD with the pair layout, `master_nodes[p]` the node
 /// count of pair p's master face. BoundaryDistribution::by_integral is not supported here.
+/// `master_slots` (optional): per pair p, per master node l (concatenated in pair order), the
+/// node's slot among the face's distinct master nodes; the variable space then has one block
+/// per slot instead of one per pair ([slave x | slave normals | slot 0 | slot 1 | ...]), so
+/// master nodes shared by neighbouring master faces are one variable. Empty: one slot per pair
+/// node (the layout above).
 void face_matrices(fem::CellType type, std::span<const PairIntegrals<AD>> pairs,
                    std::span<const int> master_nodes, NodeMask removed, double face_area,
-                   const FaceMatricesOptions& options, FaceMatrices& out);
+                   const FaceMatricesOptions& options, FaceMatrices& out,
+                   std::span<const int> master_slots = {},
+                   const LinearContraction* contraction = nullptr);
+
+/// `contraction` above: the pairs come from pair_integrals_linear contracted with y_a = A'^T z_a
+/// (A' from face_coefficients), and `contraction` holds the rows z_a (n_rows x n): then only
+/// z_a^T dM_p is formed (dMz), from z_a^T dA' R_p + d(Rz_p).
+
+/// The multiplier coefficients A' = W A that face_matrices computes from the summed Q (values)
+/// of the face's pairs (the same operations); false if the face contributes nothing.
+bool face_coefficients(fem::CellType type, const FaceMatrix<double>& Q, NodeMask removed,
+                       double face_area, const FaceMatricesOptions& options, FaceMatrix<double>& A);
 
 }  // namespace mortise::mortar

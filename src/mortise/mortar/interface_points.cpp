@@ -49,6 +49,17 @@ InterfacePoints integrate_interface(std::span<const FaceNodes> slave_faces,
                                     std::span<const double> coordinates,
                                     const InterfacePointsOptions& options) {
   InterfacePoints out;
+  integrate_interface(slave_faces, master_faces, coordinates, options, out);
+  return out;
+}
+
+void integrate_interface(std::span<const FaceNodes> slave_faces,
+                         std::span<const FaceNodes> master_faces,
+                         std::span<const double> coordinates, const InterfacePointsOptions& options,
+                         InterfacePoints& out, std::span<const char> overlap_only) {
+  out.storage.clear();
+  out.pairs.clear();
+  out.statistics = {};
   const std::vector<CandidatePair> candidates =
       find_candidate_pairs(slave_faces, master_faces, coordinates, options.search);
   out.statistics.candidates = static_cast<Index>(candidates.size());
@@ -71,6 +82,13 @@ InterfacePoints integrate_interface(std::span<const FaceNodes> slave_faces,
         !(slave_normal.dot(face_centre_normal(m)) < -options.opposing_limit))
       continue;
     SegmentStatus status = SegmentStatus::ok;
+    if (!overlap_only.empty() && overlap_only[c.slave]) {
+      const int cells = count_cells(s, m, options.segment, &status);
+      if (status == SegmentStatus::degenerate) ++out.statistics.degenerate;
+      if (cells > 0)
+        ranges.push_back({c.slave, c.master, static_cast<Index>(out.storage.size()), 0});
+      continue;
+    }
     const int n = integrate_pair(s, m, options.segment, std::span(buffer), &status);
     MORTISE_CHECK(status != SegmentStatus::buffer_too_small,
                   "internal error: mortar integration point buffer too small");
@@ -90,7 +108,6 @@ InterfacePoints integrate_interface(std::span<const FaceNodes> slave_faces,
   out.face_begin.assign(slave_faces.size() + 1, 0);
   for (const PairPoints& p : out.pairs) ++out.face_begin[p.slave_face + 1];
   for (std::size_t f = 0; f < slave_faces.size(); ++f) out.face_begin[f + 1] += out.face_begin[f];
-  return out;
 }
 
 }  // namespace mortise::mortar

@@ -53,9 +53,29 @@ void pair_integrals(const Face<T>& slave, const Face<T>& master, MultiplierKind 
   }
 }
 
+void linear_pair_q(fem::CellType slave_type, std::span<const MortarPoint<AD24>> points,
+                   FaceMatrix<double>& Q) {
+  // The same operations, in the same order, as pair_integrals_linear's values of Q.
+  const int ns = fem::n_nodes(slave_type);
+  double Qv[4][4] = {};
+  double N[4];
+  for (const MortarPoint<AD24>& p : points) {
+    const double s[2] = {p.xi_slave[0].value(), p.xi_slave[1].value()};
+    fem::shape_values(slave_type, s, N);
+    const double w = p.weight.value();
+    double av[4];
+    for (int j = 0; j < ns; ++j) av[j] = w * N[j];
+    for (int j = 0; j < ns; ++j)
+      for (int k = j; k < ns; ++k) Qv[j][k] += av[j] * N[k];
+  }
+  Q.resize(ns, ns);
+  for (int j = 0; j < ns; ++j)
+    for (int k = j; k < ns; ++k) Q(j, k) = Q(k, j) = Qv[j][k];
+}
+
 void pair_integrals_linear(const Face<AD24>& slave, const Face<AD24>& master, MultiplierKind kind,
                            std::span<const MortarPoint<AD24>> points, std::span<const Vec3> normals,
-                           PairIntegrals<AD>& out) {
+                           PairIntegrals<AD>& out, const LinearContraction* contraction) {
   using Der = Eigen::Matrix<double, linear_pair_derivatives, 1>;
   const int ns = slave.n_nodes(), nm = master.n_nodes();
   MORTISE_ASSERT(fem::order(slave.type) == 1 && fem::order(master.type) == 1 &&
@@ -73,12 +93,20 @@ void pair_integrals_linear(const Face<AD24>& slave, const Face<AD24>& master, Mu
     for (int c = 0; c < 3; ++c) xm_nodes[l][c] = master.x[l][c].value();
   double Qv[4][4] = {}, Rv[4][4] = {}, Sv[4] = {};
   double Sn[4][12] = {};  // dS_j / d(normal k, component c) at 3 k + c
-  Der Qd[4][4], Rd[4][4], Sd[4];
+  // Contracted: R's derivatives only as Rz_al = sum_j y_aj R_jl.
+  const int n_c = contraction != nullptr ? contraction->n_rows : 0;
+  MORTISE_ASSERT(
+      contraction == nullptr || (n_c <= 3 && static_cast<int>(contraction->y.size()) == n_c * ns),
+      "pair_integrals_linear: one contraction value per row and slave node");
+  Der Qd[4][4], Rd[4][4], Sd[4], Rzd[3][4];
   for (int j = 0; j < ns; ++j) {
     Sd[j].setZero();
     for (int k = 0; k < ns; ++k) Qd[j][k].setZero();
-    for (int l = 0; l < nm; ++l) Rd[j][l].setZero();
+    if (contraction == nullptr)
+      for (int l = 0; l < nm; ++l) Rd[j][l].setZero();
   }
+  for (int a = 0; a < n_c; ++a)
+    for (int l = 0; l < nm; ++l) Rzd[a][l].setZero();
   double N[4], dN[8], Nm[4], dNm[8];
   Der Nd[4], Nmd[4], ad[4];
   double av[4];
@@ -96,7 +124,8 @@ void pair_integrals_linear(const Face<AD24>& slave, const Face<AD24>& master, Mu
     const double w = p.weight.value();
     const Der& dw = p.weight.derivatives();
     for (int k = 0; k < ns; ++k) Nd[k] = dN[2 * k] * ds0 + dN[2 * k + 1] * ds1;
-    for (int l = 0; l < nm; ++l) Nmd[l] = dNm[2 * l] * dm0 + dNm[2 * l + 1] * dm1;
+    if (contraction == nullptr)
+      for (int l = 0; l < nm; ++l) Nmd[l] = dNm[2 * l] * dm0 + dNm[2 * l + 1] * dm1;
     for (int j = 0; j < ns; ++j) {
       av[j] = w * N[j];
       ad[j] = N[j] * dw + w * Nd[j];
@@ -106,40 +135,61 @@ void pair_integrals_linear(const Face<AD24>& slave, const Face<AD24>& master, Mu
         Qv[j][k] += av[j] * N[k];
         Qd[j][k] += N[k] * ad[j] + av[j] * Nd[k];
       }
-      for (int l = 0; l < nm; ++l) {
-        Rv[j][l] += av[j] * Nm[l];
-        Rd[j][l] += Nm[l] * ad[j] + av[j] * Nmd[l];
+      for (int l = 0; l < nm; ++l) Rv[j][l] += av[j] * Nm[l];
+      if (contraction == nullptr)
+        for (int l = 0; l < nm; ++l) Rd[j][l] += Nm[l] * ad[j] + av[j] * Nmd[l];
+    }
+    for (int a = 0; a < n_c; ++a) {
+      // sum_j y_aj (N_j dw + w dN_j) and sum_j y_aj w N_j.
+      const double* y = contraction->y.data() + a * ns;
+      double yN = 0.0, yN0 = 0.0, yN1 = 0.0, yav = 0.0;
+      for (int j = 0; j < ns; ++j) {
+        yN += y[j] * N[j];
+        yN0 += y[j] * dN[2 * j];
+        yN1 += y[j] * dN[2 * j + 1];
+        yav += y[j] * av[j];
       }
+      const Der yad = yN * dw + (w * yN0) * ds0 + (w * yN1) * ds1;
+      for (int l = 0; l < nm; ++l)
+        Rzd[a][l] += Nm[l] * yad + (yav * dNm[2 * l]) * dm0 + (yav * dNm[2 * l + 1]) * dm1;
     }
     if (!with_gap) continue;
-    // n = sum N_k n_k (normals fixed here), x_s, x_m and their coordinate derivatives.
+    // n = sum N_k n_k (normals fixed here) and d = x_m - x_s. Their coordinate derivatives are
+    // combinations of the parameters' derivatives (through the tangents of n, x_s and x_m) plus,
+    // for d, the nodal unit directions -N_k (slave) and N_l (master); the gap's derivative
+    // dg = (n . dd + d . dn) / L - g (n . dn) / L^2 is formed from those coefficients.
     Vec3 n = Vec3::Zero(), d = Vec3::Zero();
-    Der dn[3], dd[3];
-    for (int c = 0; c < 3; ++c) {
-      dn[c].setZero();
-      dd[c].setZero();
-    }
+    Vec3 n_t[2] = {Vec3::Zero(), Vec3::Zero()};   // dn / dxi_s
+    Vec3 xs_t[2] = {Vec3::Zero(), Vec3::Zero()};  // dx_s / dxi_s
+    Vec3 xm_t[2] = {Vec3::Zero(), Vec3::Zero()};  // dx_m / dxi_m
     for (int k = 0; k < ns; ++k)
       for (int c = 0; c < 3; ++c) {
         n[c] += N[k] * normals[k][c];
-        dn[c] += normals[k][c] * Nd[k];
         d[c] -= N[k] * xs_nodes[k][c];
-        dd[c] -= xs_nodes[k][c] * Nd[k];
-        dd[c][3 * k + c] -= N[k];
+        for (int r = 0; r < 2; ++r) {
+          n_t[r][c] += dN[2 * k + r] * normals[k][c];
+          xs_t[r][c] += dN[2 * k + r] * xs_nodes[k][c];
+        }
       }
     for (int l = 0; l < nm; ++l)
       for (int c = 0; c < 3; ++c) {
         d[c] += Nm[l] * xm_nodes[l][c];
-        dd[c] += xm_nodes[l][c] * Nmd[l];
-        dd[c][3 * ns + 3 * l + c] += Nm[l];
+        for (int r = 0; r < 2; ++r) xm_t[r][c] += dNm[2 * l + r] * xm_nodes[l][c];
       }
     const double length = std::sqrt(n.dot(n));
     const double gap = d.dot(n) / length;
-    // dg = (n . dd + d . dn) / L - g (n . dn) / L^2
-    const Der dgap =
-        (n[0] * dd[0] + n[1] * dd[1] + n[2] * dd[2] + d[0] * dn[0] + d[1] * dn[1] + d[2] * dn[2]) /
-            length -
-        (gap / (length * length)) * (n[0] * dn[0] + n[1] * dn[1] + n[2] * dn[2]);
+    const double g_l2 = gap / (length * length);
+    double coefficient[4];
+    for (int r = 0; r < 2; ++r) {
+      coefficient[r] = (d.dot(n_t[r]) - n.dot(xs_t[r])) / length - g_l2 * n.dot(n_t[r]);
+      coefficient[2 + r] = n.dot(xm_t[r]) / length;
+    }
+    Der dgap =
+        coefficient[0] * ds0 + coefficient[1] * ds1 + coefficient[2] * dm0 + coefficient[3] * dm1;
+    for (int k = 0; k < ns; ++k)
+      for (int c = 0; c < 3; ++c) dgap[3 * k + c] -= N[k] * n[c] / length;
+    for (int l = 0; l < nm; ++l)
+      for (int c = 0; c < 3; ++c) dgap[3 * ns + 3 * l + c] += Nm[l] * n[c] / length;
     double g_normal[3];  // dg/dn_k = N_k (d / L - g n / L^2)
     for (int c = 0; c < 3; ++c) g_normal[c] = d[c] / length - gap * n[c] / (length * length);
     for (int j = 0; j < ns; ++j) {
@@ -165,9 +215,23 @@ void pair_integrals_linear(const Face<AD24>& slave, const Face<AD24>& master, Mu
       put(Qv[j][k], Qd[j][k], nullptr, out.Q(j, k));
       if (k != j) out.Q(k, j) = out.Q(j, k);
     }
-    for (int l = 0; l < nm; ++l) put(Rv[j][l], Rd[j][l], nullptr, out.R(j, l));
+    for (int l = 0; l < nm; ++l) {
+      if (contraction == nullptr) {
+        put(Rv[j][l], Rd[j][l], nullptr, out.R(j, l));
+      } else {
+        out.R(j, l).value() = Rv[j][l];
+        out.R(j, l).derivatives().resize(0);
+      }
+    }
     if (with_gap) put(Sv[j], Sd[j], Sn[j], out.S(j));
   }
+  out.Rz.resize(n_c, contraction != nullptr ? nm : 0);
+  for (int a = 0; a < n_c; ++a)
+    for (int l = 0; l < nm; ++l) {
+      double v = 0.0;
+      for (int j = 0; j < ns; ++j) v += contraction->y[a * ns + j] * Rv[j][l];
+      put(v, Rzd[a][l], nullptr, out.Rz(a, l));
+    }
 }
 
 void seed_normals(std::span<const Vec3> normals, int offset, int n_derivatives,

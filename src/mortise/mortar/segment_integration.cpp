@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "mortise/base/error.h"
 #include "mortise/fem/quadrature.h"
@@ -53,7 +54,7 @@ SlaveCell<T> make_slave_cell(const SubFace<T>& s) {
     plane_coordinates(c.plane, s.x[i], uv);
     c.polygon.push(uv[0], uv[1]);
   }
-  c.area = value_of(signed_area(c.polygon));
+  c.area = signed_area_value(c.polygon);
   c.min_edge = min_edge_length(c.polygon);
   c.valid = c.area > 0.0;
   return c;
@@ -102,7 +103,7 @@ SegmentStatus for_each_cell(const Face<T>& slave, const Face<T>& master,
           m_lo[1] > s_hi[1] + tolerance || m_hi[1] < s_lo[1] - tolerance)
         continue;
       make_counter_clockwise(mp);
-      if (!(std::abs(value_of(signed_area(mp))) > options.area_tolerance * sc.area)) {
+      if (!(std::abs(signed_area_value(mp)) > options.area_tolerance * sc.area)) {
         status = SegmentStatus::degenerate;
         continue;
       }
@@ -114,7 +115,7 @@ SegmentStatus for_each_cell(const Face<T>& slave, const Face<T>& master,
         continue;
       }
       if (cs != ClipStatus::ok) continue;
-      if (!(value_of(signed_area(clipped)) > options.area_tolerance * sc.area)) continue;
+      if (!(signed_area_value(clipped) > options.area_tolerance * sc.area)) continue;
       const SegmentStatus cell_status = cell(sc.plane, clipped, slave_subs[i], ms);
       if (cell_status != SegmentStatus::ok) return cell_status;
       if (status == SegmentStatus::no_overlap) status = SegmentStatus::ok;
@@ -260,6 +261,24 @@ namespace {
 
 using Der24 = Eigen::Matrix<double, linear_pair_derivatives, 1>;
 
+bool equal(const AD24& a, const AD24& b) {
+  return a.value() == b.value() && a.derivatives() == b.derivatives();
+}
+
+/// plane_point written out: x = centre + u t1 + v t2 with its derivatives.
+void plane_point_linear(const AuxiliaryPlane<AD24>& plane, const AD24& u, const AD24& v,
+                        Vec3T<AD24>& x) {
+  for (int c = 0; c < 3; ++c) {
+    const AD24& o = plane.centre[c];
+    const AD24& a = plane.t1[c];
+    const AD24& b = plane.t2[c];
+    x[c].value() = o.value() + a.value() * u.value() + b.value() * v.value();
+    x[c].derivatives() = o.derivatives() + u.value() * a.derivatives() +
+                         a.value() * u.derivatives() + v.value() * b.derivatives() +
+                         b.value() * v.derivatives();
+  }
+}
+
 /// Projection of the point p (derivatives dp) along d (derivatives dd) onto the linear face f
 /// whose coordinates are variables offset + 3 i + c: the values by project_along's Newton
 /// iteration plus one correction step, the derivatives by the implicit function theorem: with
@@ -269,9 +288,45 @@ using Der24 = Eigen::Matrix<double, linear_pair_derivatives, 1>;
 /// converged projection of this point (the value pass's); when one Newton step from them moves
 /// them by less than 1e-12 they are used (that step gives alpha exactly, r being linear in it)
 /// and the iteration is skipped; otherwise the Newton iteration starts from `xi`.
+/// A face whose map is affine (tri3; quad4 whose warp (x0 - x1 + x2 - x3) / 4 is at the
+/// round-off level of its tangents: a parallelogram) projected along a fixed direction d:
+/// x(xi) - alpha d = origin + [a1 a2 -d] [xi; alpha], so [xi; alpha] = J^-1 (p - origin).
+struct AffineProjection {
+  bool valid = false;
+  Vec3 origin;
+  Mat3 Jinv;
+};
+
+AffineProjection affine_projection(const Face<double>& f, const Vec3& d) {
+  AffineProjection out;
+  Vec3 a1, a2;
+  if (f.type == fem::CellType::tri3) {
+    out.origin = f.x[0];
+    a1 = f.x[1] - f.x[0];
+    a2 = f.x[2] - f.x[0];
+  } else if (f.type == fem::CellType::quad4) {
+    const Vec3 warp = 0.25 * (f.x[0] - f.x[1] + f.x[2] - f.x[3]);
+    a1 = 0.25 * ((f.x[1] - f.x[0]) + (f.x[2] - f.x[3]));
+    a2 = 0.25 * ((f.x[3] - f.x[0]) + (f.x[2] - f.x[1]));
+    if (!(warp.norm() <= 8.0 * std::numeric_limits<double>::epsilon() * (a1.norm() + a2.norm())))
+      return out;
+    out.origin = 0.25 * (f.x[0] + f.x[1] + f.x[2] + f.x[3]);
+  } else {
+    return out;
+  }
+  Mat3 J;
+  J.col(0) = a1;
+  J.col(1) = a2;
+  J.col(2) = -d;
+  if (!(std::abs(J.determinant()) > 1e-300)) return out;
+  out.Jinv = J.inverse();
+  out.valid = true;
+  return out;
+}
+
 bool project_linear(const Face<double>& f, int offset, const Vec3& p, const Der24* dp,
                     const Vec3& d, const Der24* dd, const ProjectionOptions& options,
-                    const double* known, AD24* xi) {
+                    const double* known, AD24* xi, const AffineProjection& affine) {
   double s[2];
   double a = 0.0;
   Vec3 x, a1, a2;
@@ -285,7 +340,17 @@ bool project_linear(const Face<double>& f, int offset, const Vec3& p, const Der2
     Jinv = J.inverse();
   };
   bool from_known = false;
-  if (known != nullptr) {
+  if (affine.valid) {
+    // Closed form (the Newton iteration's limit to round-off).
+    const Vec3 sa = affine.Jinv * Vec3(p - affine.origin);
+    if (!(std::abs(sa[0]) < options.max_parameter && std::abs(sa[1]) < options.max_parameter))
+      return false;
+    s[0] = sa[0];
+    s[1] = sa[1];
+    a = sa[2];
+    Jinv = affine.Jinv;
+    from_known = true;
+  } else if (known != nullptr) {
     s[0] = known[0];
     s[1] = known[1];
     jacobian_inverse();
@@ -348,15 +413,26 @@ int integrate_pair_linear(const Face<AD24>& slave, const Face<AD24>& master,
     sub_face_centre_parameters(slave_sub, guess_s);
     sub_face_centre_parameters(master_sub, guess_m);
     const Vec3 n0 = vec_values(plane.normal);
+    const AffineProjection slave_affine = affine_projection(slave_v, n0);
+    const AffineProjection master_affine = affine_projection(master_v, n0);
     const Der24 dn0[3] = {plane.normal[0].derivatives(), plane.normal[1].derivatives(),
                           plane.normal[2].derivatives()};
+    // The triangles' vertices in 3D (a Gauss point is their barycentric combination): the fan
+    // shares the centre and each edge vertex with the previous triangle, so a vertex equal to
+    // the previous triangle's is not mapped again.
+    Vec3T<AD24> P[3], P_previous[3];
     for (int t = 0; t < n_t; ++t) {
       if (n_points + n_q > static_cast<int>(out.size())) return SegmentStatus::buffer_too_small;
-      // The triangle's vertices in 3D: a Gauss point is their barycentric combination.
-      Vec3T<AD24> P[3];
+      for (int k = 0; k < 3; ++k) P_previous[k] = P[k];
       for (int k = 0; k < 3; ++k) {
-        const AD24 uv[2] = {triangles[t].u[k], triangles[t].v[k]};
-        P[k] = plane_point(plane, uv);
+        const AD24& u = triangles[t].u[k];
+        const AD24& v = triangles[t].v[k];
+        const int same = t == 0 ? -1 : k == 0 ? 0 : k == 1 ? 2 : -1;
+        if (same >= 0 && equal(u, triangles[t - 1].u[same]) && equal(v, triangles[t - 1].v[same])) {
+          P[k] = P_previous[same];
+          continue;
+        }
+        plane_point_linear(plane, u, v, P[k]);
       }
       const double area = triangles[t].area.value();
       const Der24& darea = triangles[t].area.derivatives();
@@ -378,16 +454,16 @@ int integrate_pair_linear(const Face<AD24>& slave, const Face<AD24>& master,
         const MortarPoint<double>* known_point =
             n_points < static_cast<int>(known.size()) ? &known[n_points] : nullptr;
         if (!project_linear(slave_v, 0, p, dp, n0, dn0, options.projection,
-                            known_point != nullptr ? known_point->xi_slave : nullptr,
-                            mp.xi_slave)) {
+                            known_point != nullptr ? known_point->xi_slave : nullptr, mp.xi_slave,
+                            slave_affine)) {
           projection_failed = true;
           continue;
         }
         mp.xi_master[0].value() = guess_m[0];
         mp.xi_master[1].value() = guess_m[1];
         if (!project_linear(master_v, 3 * ns, p, dp, n0, dn0, options.projection,
-                            known_point != nullptr ? known_point->xi_master : nullptr,
-                            mp.xi_master)) {
+                            known_point != nullptr ? known_point->xi_master : nullptr, mp.xi_master,
+                            master_affine)) {
           projection_failed = true;
           continue;
         }
@@ -443,6 +519,20 @@ int integrate_pair_linear(const Face<AD24>& slave, const Face<AD24>& master,
   if (s == SegmentStatus::ok && n_points == 0) s = SegmentStatus::no_overlap;
   if (status != nullptr) *status = s;
   return n_points;
+}
+
+int count_cells(const Face<double>& slave, const Face<double>& master,
+                const SegmentOptions& options, SegmentStatus* status) {
+  int cells = 0;
+  SegmentStatus s = for_each_cell(slave, master, options,
+                                  [&](const AuxiliaryPlane<double>&, const Polygon2<double>&,
+                                      const SubFace<double>&, const SubFace<double>&) {
+                                    ++cells;
+                                    return SegmentStatus::ok;
+                                  });
+  if (s == SegmentStatus::ok && cells == 0) s = SegmentStatus::no_overlap;
+  if (status != nullptr) *status = s;
+  return cells;
 }
 
 double overlap_area(const Face<double>& slave, const Face<double>& master,
