@@ -3,6 +3,9 @@
 #include <exodusII.h>
 
 #include <algorithm>
+#include <cstdint>
+#include <filesystem>
+#include <string_view>
 
 #include "mortise/base/error.h"
 #include "mortise/fem/node_ordering.h"
@@ -22,6 +25,19 @@ std::string entity_name(const ExodusFile& file, ex_entity_type type, int id, int
   return name.empty() ? fmt::format("{}_{}", fallback_prefix, id) : name;
 }
 
+/// A count the file declares (nodes x dimension, connectivity entries, set entries) is refused
+/// before anything is allocated for it when a file of its size cannot hold that many values,
+/// even compressed 64-fold (a few bytes per value uncompressed): a corrupt or hostile header
+/// must give a clear error, not an 8 GB allocation.
+void check_declared(const ExodusFile& file, std::uintmax_t file_size, long long count,
+                    std::string_view what) {
+  MORTISE_CHECK(count >= 0, "Exodus: {}: {} is negative ({})", file.file(), what, count);
+  MORTISE_CHECK(static_cast<std::uintmax_t>(count) <= 64 * std::max<std::uintmax_t>(file_size, 1),
+                "Exodus: {}: the file declares {} {}, more than a file of {} bytes can hold: it "
+                "is corrupt or truncated",
+                file.file(), count, what, file_size);
+}
+
 }  // namespace
 
 mesh::Mesh read_exodus(const std::filesystem::path& path) {
@@ -35,6 +51,12 @@ mesh::Mesh read_exodus(const std::filesystem::path& path) {
              "reading the header");
   MORTISE_CHECK(n_dim >= 1 && n_dim <= 3, "Exodus: {}: unsupported dimension {}", file.file(),
                 n_dim);
+
+  std::error_code size_error;
+  const std::uintmax_t file_size = std::filesystem::file_size(path, size_error);
+  const std::uintmax_t size = size_error ? 0 : file_size;
+  check_declared(file, size, static_cast<long long>(n_nodes) * n_dim, "node coordinates");
+  check_declared(file, size, n_elements, "elements");
 
   mesh::Mesh mesh;
   std::vector<double> x(n_nodes), y(n_nodes), z(n_nodes, 0.0);
@@ -67,6 +89,8 @@ mesh::Mesh read_exodus(const std::filesystem::path& path) {
                   "Mortise does not support",
                   file.file(), block.name, id, type_name, n_per_cell);
     block.type = *type;
+    check_declared(file, size, static_cast<long long>(n_cells) * n_per_cell,
+                   fmt::format("connectivity entries in block {}", id));
     std::vector<int> connectivity(static_cast<std::size_t>(n_cells) * n_per_cell);
     if (n_cells > 0)
       file.check(ex_get_conn(exoid, EX_ELEM_BLOCK, id, connectivity.data(), nullptr, nullptr),
@@ -90,6 +114,7 @@ mesh::Mesh read_exodus(const std::filesystem::path& path) {
     int n_entries = 0, n_factors = 0;
     file.check(ex_get_set_param(exoid, EX_NODE_SET, id, &n_entries, &n_factors),
                fmt::format("reading node set {}", id));
+    check_declared(file, size, n_entries, fmt::format("entries in node set {}", id));
     std::vector<int> nodes(n_entries);
     if (n_entries > 0)
       file.check(ex_get_set(exoid, EX_NODE_SET, id, nodes.data(), nullptr),
@@ -109,6 +134,7 @@ mesh::Mesh read_exodus(const std::filesystem::path& path) {
     int n_entries = 0, n_factors = 0;
     file.check(ex_get_set_param(exoid, EX_SIDE_SET, id, &n_entries, &n_factors),
                fmt::format("reading side set {}", id));
+    check_declared(file, size, n_entries, fmt::format("entries in side set {}", id));
     std::vector<int> elements(n_entries), sides(n_entries);
     if (n_entries > 0)
       file.check(ex_get_set(exoid, EX_SIDE_SET, id, elements.data(), sides.data()),
