@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <vector>
 
+#include "../support/grid_matrix.h"
 #include "mortise/solver/linear_solver.h"
 
 namespace mortise::solver {
@@ -13,23 +14,7 @@ namespace {
 // CHOLMOD (through LinearSolver) brings libblas.so.3 in at load time; factorising a 3-D
 // Laplacian large enough to have real supernodes makes sure the BLAS is also called.
 void factorise_laplacian() {
-  const int m = 12;
-  const auto id = [&](int i, int j, int k) { return (k * m + j) * m + i; };
-  std::vector<Eigen::Triplet<double>> entries;
-  for (int k = 0; k < m; ++k)
-    for (int j = 0; j < m; ++j)
-      for (int i = 0; i < m; ++i) {
-        const int r = id(i, j, k);
-        entries.emplace_back(r, r, 6.0);
-        if (i > 0) entries.emplace_back(r, id(i - 1, j, k), -1.0);
-        if (i + 1 < m) entries.emplace_back(r, id(i + 1, j, k), -1.0);
-        if (j > 0) entries.emplace_back(r, id(i, j - 1, k), -1.0);
-        if (j + 1 < m) entries.emplace_back(r, id(i, j + 1, k), -1.0);
-        if (k > 0) entries.emplace_back(r, id(i, j, k - 1), -1.0);
-        if (k + 1 < m) entries.emplace_back(r, id(i, j, k + 1), -1.0);
-      }
-  fem::SparseMatrix A(m * m * m, m * m * m);
-  A.setFromTriplets(entries.begin(), entries.end());
+  const fem::SparseMatrix A = test::grid_laplacian(12);
   const fem::Vector x_exact = fem::Vector::LinSpaced(A.rows(), 1.0, 2.0);
   const fem::Vector b = A * x_exact;
   LinearSolver solver(LinearSolverKind::cholmod);

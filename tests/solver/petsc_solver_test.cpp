@@ -10,6 +10,7 @@
 #include <cmath>
 #include <random>
 
+#include "../support/grid_matrix.h"
 #include "mortise/base/error.h"
 #include "mortise/base/log.h"
 #include "mortise/solver/linear_solver.h"
@@ -29,28 +30,7 @@ namespace {
 using ::testing::HasSubstr;
 using ::testing::ThrowsMessage;
 
-/// The 7-point Laplacian on an m^3 grid (SPD), plus `convection` times a one-sided difference
-/// in x (non-symmetric if non-zero).
-fem::SparseMatrix grid_operator(int m, double convection) {
-  const auto id = [m](int i, int j, int k) { return (k * m + j) * m + i; };
-  std::vector<Eigen::Triplet<double>> t;
-  for (int k = 0; k < m; ++k)
-    for (int j = 0; j < m; ++j)
-      for (int i = 0; i < m; ++i) {
-        const int p = id(i, j, k);
-        t.emplace_back(p, p, 6.0 + convection);
-        if (i > 0) t.emplace_back(p, id(i - 1, j, k), -1.0 - convection);
-        if (i + 1 < m) t.emplace_back(p, id(i + 1, j, k), -1.0);
-        if (j > 0) t.emplace_back(p, id(i, j - 1, k), -1.0);
-        if (j + 1 < m) t.emplace_back(p, id(i, j + 1, k), -1.0);
-        if (k > 0) t.emplace_back(p, id(i, j, k - 1), -1.0);
-        if (k + 1 < m) t.emplace_back(p, id(i, j, k + 1), -1.0);
-      }
-  fem::SparseMatrix A(m * m * m, m * m * m);
-  A.setFromTriplets(t.begin(), t.end());
-  A.makeCompressed();
-  return A;
-}
+using test::grid_laplacian;
 
 /// A 3D elastic lattice: axial springs between every node of an m^3 grid and its 26
 /// neighbours, 3 unknowns per node, held on the face x = 0. Without the support its null space
@@ -164,7 +144,7 @@ class PetscSolvers : public ::testing::TestWithParam<LinearSolverKind> {
 TEST_P(PetscSolvers, SolveWhatUmfpackSolves) {
   for (const double convection : {0.0, 0.7}) {
     const bool symmetric = convection == 0.0;
-    const fem::SparseMatrix A = grid_operator(9, convection);
+    const fem::SparseMatrix A = grid_laplacian(9, convection);
     const fem::Vector b = random_vector(A.rows(), 3);
     fem::Vector x_ref, x;
     LinearSolver reference(LinearSolverKind::umfpack);
@@ -203,7 +183,7 @@ TEST_P(PetscSolvers, SolveWhatUmfpackSolves) {
 
 TEST_P(PetscSolvers, ANewPatternWithTheSameCountIsCopiedAgain) {
   // Two matrices with the same size and entry count, different patterns.
-  fem::SparseMatrix A1 = grid_operator(5, 0.0), A2 = A1;
+  fem::SparseMatrix A1 = grid_laplacian(5, 0.0), A2 = A1;
   std::vector<Eigen::Triplet<double>> t1, t2;
   for (int j = 0; j < A1.outerSize(); ++j)
     for (fem::SparseMatrix::InnerIterator it(A1, j); it; ++it) {
@@ -264,7 +244,7 @@ TEST_F(PetscSolver, RigidBodyModesSpeedUpGamgOnElasticity) {
 }
 
 TEST_F(PetscSolver, StopsAtTheNewtonTargetAndRespectsUserTolerances) {
-  const fem::SparseMatrix A = grid_operator(10, 0.0);
+  const fem::SparseMatrix A = grid_laplacian(10, 0.0);
   const fem::Vector b = random_vector(A.rows(), 11);
   fem::Vector x;
   LinearSolver tight(settings(LinearSolverKind::gamg, 1e-12));
@@ -285,7 +265,7 @@ TEST_F(PetscSolver, StopsAtTheNewtonTargetAndRespectsUserTolerances) {
 }
 
 TEST_F(PetscSolver, SingularMatrixIsAnError) {
-  fem::SparseMatrix A = grid_operator(4, 0.0);
+  fem::SparseMatrix A = grid_laplacian(4, 0.0);
   for (int j = 0; j < A.outerSize(); ++j)
     for (fem::SparseMatrix::InnerIterator it(A, j); it; ++it)
       if (it.row() == 5 || it.col() == 5) it.valueRef() = 0.0;
@@ -302,7 +282,7 @@ TEST_F(PetscSolver, SingularMatrixIsAnError) {
 
 TEST_F(PetscSolver, UnusedOptionIsReportedOnce) {
   log::set_level(log::Level::normal);
-  const fem::SparseMatrix A = grid_operator(4, 0.0);
+  const fem::SparseMatrix A = grid_laplacian(4, 0.0);
   LinearSolver solver(settings(LinearSolverKind::gamg, 1e-10, "-pc_gamg_treshold 0.05"));
   ::testing::internal::CaptureStdout();
   ::testing::internal::CaptureStderr();

@@ -106,8 +106,10 @@ NewtonResult newton_solve(NonlinearProblem& problem, double t, fem::Vector& x,
       return finish(fmt::format("iteration {}: the residual is not finite (NaN or Inf)", k));
     }
     residual_reference = std::max(residual_reference, r);
-    const bool residual_ok =
-        r <= std::max(settings.residual_abs, settings.residual_rel * residual_reference);
+    // The residual this iteration must reach (an iterative linear solver is told it).
+    const double residual_target =
+        std::max(settings.residual_abs, settings.residual_rel * residual_reference);
+    const bool residual_ok = r <= residual_target;
     const bool increment_ok =
         !settings.tests_increment() ||
         last_increment <= std::max(settings.increment_abs, settings.increment_rel * x.norm());
@@ -135,9 +137,8 @@ NewtonResult newton_solve(NonlinearProblem& problem, double t, fem::Vector& x,
     record.matrix_nonzeros = K.nonZeros();
     try {
       linear_solver.factorize(K, problem.tangent_is_symmetric());
-      // An iterative solver may stop at a tenth of the residual this iteration must reach.
-      linear_solver.solve(
-          rhs, dx, std::max(settings.residual_abs, settings.residual_rel * residual_reference));
+      // An iterative solver stops once well below the residual this iteration must reach.
+      linear_solver.solve(rhs, dx, residual_target);
     } catch (const Error& e) {
       record.linear_times = linear_solver.times() - linear_before;
       result.iterations.push_back(record);

@@ -74,36 +74,53 @@ struct PetscSolver::Impl {
   bool iterative() const { return is_iterative(settings.kind); }
   MPI_Comm communicator() const { return distributed ? PETSC_COMM_WORLD : PETSC_COMM_SELF; }
 
+  /// Rows [begin, end) of M in compressed rows (local_row_ptr, local_cols with global column
+  /// indices, local_values; csr_to_csc maps each entry to its position in M's column storage).
+  /// The column storage is transposed: count the rows, then place each entry, so the columns of
+  /// a row come out sorted, as PETSc stores them.
+  void extract_rows(const fem::SparseMatrix& M, PetscInt begin, PetscInt end) {
+    const auto n = static_cast<PetscInt>(M.cols());
+    const int* outer = M.outerIndexPtr();
+    const int* inner = M.innerIndexPtr();
+    row_begin = begin;
+    row_end = end;
+    local_row_ptr.assign(static_cast<std::size_t>(end - begin) + 1, 0);
+    for (PetscInt j = 0; j < n; ++j)
+      for (int p = outer[j]; p < outer[j + 1]; ++p)
+        if (inner[p] >= begin && inner[p] < end) ++local_row_ptr[inner[p] - begin + 1];
+    for (PetscInt i = 0; i < end - begin; ++i) local_row_ptr[i + 1] += local_row_ptr[i];
+    const auto nnz = static_cast<std::size_t>(local_row_ptr.back());
+    local_cols.assign(nnz, 0);
+    csr_to_csc.assign(nnz, 0);
+    std::vector<PetscInt> next(local_row_ptr.begin(), local_row_ptr.end() - 1);
+    for (PetscInt j = 0; j < n; ++j)
+      for (int p = outer[j]; p < outer[j + 1]; ++p)
+        if (inner[p] >= begin && inner[p] < end) {
+          const PetscInt k = next[inner[p] - begin]++;
+          local_cols[k] = j;
+          csr_to_csc[k] = p;
+        }
+    local_values.resize(nnz);
+    for (std::size_t k = 0; k < nnz; ++k) local_values[k] = M.valuePtr()[csr_to_csc[k]];
+  }
+
   /// A new PETSc matrix for A's pattern (compressed rows, the same entries).
   void build_matrix(const fem::SparseMatrix& M) {
     const auto n = static_cast<PetscInt>(M.rows());
-    const int* outer = M.outerIndexPtr();
-    const int* inner = M.innerIndexPtr();
-    const auto nnz = static_cast<std::size_t>(M.nonZeros());
-    // Transpose the column storage: count the rows, then place each entry; the columns of a
-    // row come out sorted, as PETSc stores them.
-    std::vector<PetscInt> row_ptr(static_cast<std::size_t>(n) + 1, 0), cols(nnz);
-    for (std::size_t p = 0; p < nnz; ++p) ++row_ptr[static_cast<std::size_t>(inner[p]) + 1];
-    for (PetscInt i = 0; i < n; ++i) row_ptr[i + 1] += row_ptr[i];
-    csr_to_csc.assign(nnz, 0);
-    std::vector<PetscInt> next(row_ptr.begin(), row_ptr.end() - 1);
-    for (PetscInt j = 0; j < n; ++j)
-      for (int p = outer[j]; p < outer[j + 1]; ++p) {
-        const PetscInt k = next[inner[p]]++;
-        cols[k] = j;
-        csr_to_csc[k] = p;
-      }
-    std::vector<PetscScalar> values(nnz);
-    for (std::size_t k = 0; k < nnz; ++k) values[k] = M.valuePtr()[csr_to_csc[k]];
-
+    extract_rows(M, 0, n);
     destroy_matrix();
     check(MatCreate(PETSC_COMM_SELF, &A), "MatCreate");
     check(MatSetSizes(A, n, n, n, n), "MatSetSizes");
     const int bs = null_space.block_size;
     if (bs > 1 && n % bs == 0) check(MatSetBlockSize(A, bs), "MatSetBlockSize");
     check(MatSetType(A, MATSEQAIJ), "MatSetType");
-    check(MatSeqAIJSetPreallocationCSR(A, row_ptr.data(), cols.data(), values.data()),
+    check(MatSeqAIJSetPreallocationCSR(A, local_row_ptr.data(), local_cols.data(),
+                                       local_values.data()),
           "MatSeqAIJSetPreallocationCSR");
+    // PETSc holds its own copy now; refresh_values() needs only csr_to_csc.
+    local_row_ptr = {};
+    local_cols = {};
+    local_values = {};
     finish_matrix();
   }
 
@@ -152,29 +169,8 @@ struct PetscSolver::Impl {
         (null_space.block_size > 1 && n % null_space.block_size == 0) ? null_space.block_size : 1;
     const PetscInt blocks = n / bs;
     const int ranks = process_count(), rank = process_rank();
-    row_begin = bs * (blocks * rank / ranks);
-    row_end = bs * (blocks * (rank + 1) / ranks);
+    extract_rows(M, bs * (blocks * rank / ranks), bs * (blocks * (rank + 1) / ranks));
     const PetscInt n_local = row_end - row_begin;
-    const int* outer = M.outerIndexPtr();
-    const int* inner = M.innerIndexPtr();
-    local_row_ptr.assign(static_cast<std::size_t>(n_local) + 1, 0);
-    for (PetscInt j = 0; j < n; ++j)
-      for (int p = outer[j]; p < outer[j + 1]; ++p)
-        if (inner[p] >= row_begin && inner[p] < row_end) ++local_row_ptr[inner[p] - row_begin + 1];
-    for (PetscInt i = 0; i < n_local; ++i) local_row_ptr[i + 1] += local_row_ptr[i];
-    const auto nnz = static_cast<std::size_t>(local_row_ptr.back());
-    local_cols.assign(nnz, 0);
-    csr_to_csc.assign(nnz, 0);
-    std::vector<PetscInt> next(local_row_ptr.begin(), local_row_ptr.end() - 1);
-    for (PetscInt j = 0; j < n; ++j)
-      for (int p = outer[j]; p < outer[j + 1]; ++p)
-        if (inner[p] >= row_begin && inner[p] < row_end) {
-          const PetscInt k = next[inner[p] - row_begin]++;
-          local_cols[k] = j;
-          csr_to_csc[k] = p;
-        }
-    local_values.resize(nnz);
-    for (std::size_t k = 0; k < nnz; ++k) local_values[k] = M.valuePtr()[csr_to_csc[k]];
     destroy_matrix();
     check(MatCreate(PETSC_COMM_WORLD, &A), "MatCreate");
     check(MatSetSizes(A, n_local, n_local, n, n), "MatSetSizes");
