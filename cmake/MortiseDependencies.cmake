@@ -43,9 +43,14 @@ if(MORTISE_WITH_PETSC)
   pkg_check_modules(PETSC REQUIRED IMPORTED_TARGET petsc)
   set(MPI_CXX_SKIP_MPICXX ON)  # the C API only, not OpenMPI's deprecated C++ bindings
   find_package(MPI REQUIRED COMPONENTS CXX)
-  target_link_libraries(mortise_petsc INTERFACE PkgConfig::PETSC MPI::MPI_CXX)
+  # Scotch (under PETSc's PT-Scotch): partitions the mesh over the processes, called directly
+  # for its deterministic mode (solver/graph_partition.h).
+  find_path(SCOTCH_INCLUDE_DIR scotch.h PATH_SUFFIXES scotch REQUIRED)
+  find_library(SCOTCH_LIBRARY scotch REQUIRED)
+  target_include_directories(mortise_petsc SYSTEM INTERFACE ${SCOTCH_INCLUDE_DIR})
+  target_link_libraries(mortise_petsc INTERFACE PkgConfig::PETSC MPI::MPI_CXX ${SCOTCH_LIBRARY})
   target_compile_definitions(mortise_petsc INTERFACE MORTISE_HAVE_PETSC=1)
-  message(STATUS "PETSc ${PETSC_VERSION}: linear solvers mumps, gamg, hypre")
+  message(STATUS "PETSc ${PETSC_VERSION}: linear solvers mumps, gamg, hypre; Scotch partitioner")
 else()
   target_compile_definitions(mortise_petsc INTERFACE MORTISE_HAVE_PETSC=0)
   message(STATUS "PETSc: off (MORTISE_WITH_PETSC=OFF)")

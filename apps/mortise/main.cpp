@@ -20,8 +20,6 @@
 #include <filesystem>
 #include <optional>
 
-#include <unistd.h>
-
 #include "mortise/base/error.h"
 #include "mortise/base/interrupt.h"
 #include "mortise/base/log.h"
@@ -44,20 +42,6 @@ constexpr const char* exit_codes_text =
     "  64   bad command line\n"
     "  130  interrupted by SIGINT (Ctrl-C), 143 by SIGTERM: completed steps are kept,\n"
     "       summary.json says \"interrupted\"";
-
-/// The results directory of a process other than the first: removed at exit.
-struct ScratchDirectory {
-  std::filesystem::path path;
-  explicit ScratchDirectory(int rank)
-      : path(std::filesystem::temp_directory_path() /
-             fmt::format("mortise_process_{}_{}", rank, ::getpid())) {}
-  ~ScratchDirectory() {
-    std::error_code ec;
-    std::filesystem::remove_all(path, ec);
-  }
-  ScratchDirectory(const ScratchDirectory&) = delete;
-  ScratchDirectory& operator=(const ScratchDirectory&) = delete;
-};
 
 int report(const std::exception& e, int code) {
   mortise::log::error("{}", e.what());
@@ -126,19 +110,14 @@ int main(int argc, char** argv) {
     return problem::exit_usage;
   }
   // Several MPI processes (mpirun -np N): MPI starts now; all but the first print nothing and
-  // write their results into a scratch directory (solver/processes.h).
+  // write only their piece of the VTU results (solver/processes.h).
   try {
     solver::start_processes();
   } catch (const Error& e) {
     fmt::print(stderr, "error: {}\n", e.what());
     return problem::exit_usage;
   }
-  std::optional<ScratchDirectory> rank_scratch;
-  if (solver::process_rank() > 0) {
-    log::set_terminal(false);
-    rank_scratch.emplace(solver::process_rank());
-    output = rank_scratch->path.string();
-  }
+  if (solver::process_rank() > 0) log::set_terminal(false);
   log::set_level(quiet     ? log::Level::quiet
                  : debug   ? log::Level::debug
                  : verbose ? log::Level::verbose
@@ -181,7 +160,9 @@ int main(int argc, char** argv) {
   options.restart = restart;
   options.stop_after_step = stop_after_step;
   const InterruptHandler interrupt_handler;
-  options.stop = [] { return interrupt_requested(); };
+  // Polled before every Newton iteration; on several processes they decide together (a signal
+  // reaches them at slightly different times, and they must stop at the same iteration).
+  options.stop = [] { return solver::any_process(interrupt_requested()); };
   try {
     const problem::RunResult result = problem::run(config, options);
     if (result.exit_code == problem::exit_interrupted && interrupt_signal() == SIGTERM)

@@ -1,14 +1,19 @@
 // Runs on several MPI processes (mpirun -np 2 and 3, oversubscribed on this 2-core machine):
 // the examples pass their checks with the distributed PETSc solvers, their results agree with
-// the one-process run to 1e-10, summary.json (written by process 0) says how many processes ran.
+// the one-process run to 1e-10, summary.json (written by process 0) says how many processes ran,
+// the VTU results are in one piece per process (a .pvtu per step) that together hold the
+// one-process result; a restart on another process count, and more processes than cells, are
+// refused with a clear message.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
+#include <array>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -17,6 +22,7 @@
 #include <unistd.h>
 
 #include "mortise/solver/linear_solver.h"
+#include "support/vtu_reader.h"
 
 namespace mortise {
 namespace {
@@ -37,15 +43,16 @@ bool have_mpirun() {
   return std::system("command -v mpirun > /dev/null 2>&1") == 0;
 }
 
-/// `mortise run input -o out` on `processes` MPI processes (1: without mpirun); the exit code.
-int run(const fs::path& input, const fs::path& out, int processes) {
+/// `mortise run input -o out [extra]` on `processes` MPI processes (1: without mpirun); the exit
+/// code.
+int run(const fs::path& input, const fs::path& out, int processes, const std::string& extra = "") {
   // Under ASan the slow unwinder keeps Open MPI's start-up allocations attributable to its
   // libraries (suppressed in .ci/lsan.supp; examples_petsc_test.cpp says why).
   std::string command = "env ASAN_OPTIONS=${ASAN_OPTIONS}:fast_unwind_on_malloc=0 ";
   if (processes > 1)
     command += "mpirun --allow-run-as-root --oversubscribe -np " + std::to_string(processes) + " ";
-  command += std::string(MORTISE_BINARY) + " run " + input.string() + " -o " + out.string() +
-             " > " + (out.string() + ".log") + " 2>&1";
+  command += std::string(MORTISE_BINARY) + " run " + input.string() + " -o " + out.string() + " " +
+             extra + " > " + (out.string() + ".log") + " 2>&1";
   const int status = std::system(command.c_str());
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
@@ -97,6 +104,49 @@ std::vector<std::vector<double>> globals(const fs::path& out) {
   return rows;
 }
 
+std::string text_of(const fs::path& path) {
+  std::ifstream in(path);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+/// The point array `name` of the last step of a run, per node coordinate: from results_<n>.vtu
+/// of one process, or from every piece of results_<n>.pvtu.
+std::map<std::array<double, 3>, std::vector<double>> last_step(const fs::path& out,
+                                                               const std::string& name,
+                                                               int pieces) {
+  const auto entries_text = text_of(out / "results.pvd");
+  const std::size_t at = entries_text.rfind("file=\"");
+  const std::size_t end = entries_text.find('"', at + 6);
+  const std::string file = entries_text.substr(at + 6, end - at - 6);
+  std::vector<fs::path> files;
+  if (pieces == 1) {
+    files.push_back(out / file);
+  } else {
+    EXPECT_EQ(fs::path(file).extension(), ".pvtu");
+    const std::string stem = fs::path(file).stem().string();
+    for (int k = 0; k < pieces; ++k)
+      files.push_back(out / (stem + "_p" + std::to_string(k) + ".vtu"));
+    EXPECT_FALSE(fs::exists(out / (stem + "_p" + std::to_string(pieces) + ".vtu")));
+  }
+  std::map<std::array<double, 3>, std::vector<double>> values;
+  for (const fs::path& f : files) {
+    const output::VtuFile vtu = output::read_vtu(f);
+    const output::VtuArray* a = vtu.find_point_array(name);
+    if (!a) {
+      ADD_FAILURE() << f << " has no " << name;
+      continue;
+    }
+    const auto nc = static_cast<std::size_t>(a->n_components);
+    for (Index n = 0; n < vtu.n_points(); ++n) {
+      const std::size_t i = static_cast<std::size_t>(n);
+      values[{vtu.points[3 * i], vtu.points[3 * i + 1], vtu.points[3 * i + 2]}] =
+          std::vector<double>(a->values.begin() + static_cast<std::ptrdiff_t>(nc * i),
+                              a->values.begin() + static_cast<std::ptrdiff_t>(nc * (i + 1)));
+    }
+  }
+  return values;
+}
+
 nlohmann::json summary(const fs::path& out) {
   std::ifstream in(out / "summary.json");
   return nlohmann::json::parse(in);
@@ -145,12 +195,70 @@ TEST_P(Processes, AgreeWithOneProcessAndPassTheChecks) {
             << processes << " processes, step row " << k << ", " << names[col];
       }
     }
+    // The pieces of the last step hold every node once or more, with the one-process
+    // displacement to 1e-10 of the largest.
+    const auto serial = last_step(dir / "np1", "displacement", 1);
+    const auto pieces = last_step(out, "displacement", processes);
+    EXPECT_EQ(pieces.size(), serial.size());
+    double largest = 0;
+    for (const auto& [x, v] : serial)
+      for (double value : v) largest = std::max(largest, std::abs(value));
+    for (const auto& [x, v] : serial) {
+      const auto it = pieces.find(x);
+      ASSERT_NE(it, pieces.end()) << "a node is in no piece";
+      ASSERT_EQ(it->second.size(), v.size());
+      for (std::size_t i = 0; i < v.size(); ++i)
+        EXPECT_LE(std::abs(it->second[i] - v[i]), 1e-10 * largest) << processes << " processes";
+    }
     // Process 0 wrote the log, and says how many processes ran.
     std::ifstream log_file(out / "mortise.log");
     const std::string log_text((std::istreambuf_iterator<char>(log_file)),
                                std::istreambuf_iterator<char>());
     EXPECT_THAT(log_text, ::testing::HasSubstr(std::to_string(processes) + " MPI processes"));
   }
+}
+
+TEST(ProcessesRestart, OnTheSameCountContinuesOnAnotherIsRefused) {
+  if (!solver::petsc_available()) GTEST_SKIP() << "this build has no PETSc";
+  if (!have_mpirun()) GTEST_SKIP() << "no mpirun";
+  const fs::path dir = scratch("restart");
+  const fs::path input = source_dir / "examples/cantilever/cantilever.yaml";
+  const fs::path out = dir / "out";
+  // Two processes stop after step 1 (as if interrupted), its pieces and restart file written.
+  EXPECT_EQ(run(input, out, 2, "--stop-after-step 1"), 130) << text_of(out.string() + ".log");
+  EXPECT_TRUE(fs::exists(out / "results_000001_p1.vtu"));
+  EXPECT_FALSE(fs::exists(out / "results_000002.pvtu"));
+  // One process cannot continue a series written in two pieces: exit 3, and it says why.
+  EXPECT_EQ(run(input, out, 1, "--restart"), 3);
+  EXPECT_THAT(text_of(out.string() + ".log"),
+              ::testing::HasSubstr("the stored run's VTU results are in 2 piece(s), one per "
+                                   "process: restart it on 2 process(es) (mpirun -np 2)"));
+  // Two processes do, and end where the uninterrupted one-process run ends.
+  EXPECT_EQ(run(input, out, 2, "--restart"), 0) << text_of(out.string() + ".log");
+  EXPECT_TRUE(fs::exists(out / "results_000002_p1.vtu"));
+  ASSERT_EQ(run(input, dir / "np1", 1), 0);
+  const auto serial = last_step(dir / "np1", "displacement", 1);
+  const auto pieces = last_step(out, "displacement", 2);
+  ASSERT_EQ(pieces.size(), serial.size());
+  for (const auto& [x, v] : serial)
+    for (std::size_t c = 0; c < v.size(); ++c)
+      EXPECT_NEAR(pieces.at(x)[c], v[c], 1e-12) << "restarted run differs";
+}
+
+TEST(ProcessesPartition, MoreProcessesThanCellsIsAClearError) {
+  if (!solver::petsc_available()) GTEST_SKIP() << "this build has no PETSc";
+  if (!have_mpirun()) GTEST_SKIP() << "no mpirun";
+  const fs::path dir = scratch("empty_partition");
+  YAML::Node root = YAML::LoadFile((source_dir / "examples/cantilever/cantilever.yaml").string());
+  root["mesh"][0]["box"]["divisions"] = std::vector<int>{2, 1, 1};
+  root["checks"] = YAML::Node(YAML::NodeType::Sequence);
+  const fs::path input = dir / "two_cells.yaml";
+  std::ofstream(input) << YAML::Dump(root) << '\n';
+  EXPECT_EQ(run(input, dir / "np2", 2), 0) << text_of(dir.string() + "/np2.log");
+  EXPECT_EQ(run(input, dir / "np3", 3), 3);
+  EXPECT_THAT(text_of(dir.string() + "/np3.log"),
+              ::testing::HasSubstr("the mesh partition leaves process 1 of 3 without cells (the "
+                                   "mesh has 2 cells): run on fewer processes"));
 }
 
 INSTANTIATE_TEST_SUITE_P(Examples, Processes,

@@ -65,25 +65,55 @@ bool is_series_file(std::string_view filename, std::string_view base) {
   if (filename.substr(0, base.size()) != base) return false;
   std::string_view rest = filename.substr(base.size());
   if (rest == ".pvd") return true;
-  constexpr std::string_view vtu = ".vtu";
-  if (rest.size() < 1 + 6 + vtu.size() || rest.front() != '_' ||
-      rest.substr(rest.size() - vtu.size()) != vtu)
-    return false;
-  const std::string_view digits = rest.substr(1, rest.size() - 1 - vtu.size());
-  return std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; });
+  const auto strip = [&](std::string_view suffix) {
+    if (rest.size() < suffix.size() || rest.substr(rest.size() - suffix.size()) != suffix)
+      return false;
+    rest.remove_suffix(suffix.size());
+    return true;
+  };
+  const auto digits = [](std::string_view d) {
+    return !d.empty() &&
+           std::all_of(d.begin(), d.end(), [](char c) { return c >= '0' && c <= '9'; });
+  };
+  const bool pvtu = strip(".pvtu");
+  if (!pvtu && !strip(".vtu")) return false;
+  if (!pvtu) {  // a piece: "_<step>_p<k>"
+    const std::size_t p = rest.rfind("_p");
+    if (p != std::string_view::npos && p > 0 && digits(rest.substr(p + 2)))
+      rest = rest.substr(0, p);
+  }
+  return rest.size() >= 7 && rest.front() == '_' && digits(rest.substr(1));
 }
 
+namespace {
+std::optional<FieldRestriction> restriction_of(const std::optional<VtuPieces>& pieces) {
+  if (!pieces) return std::nullopt;
+  MORTISE_CHECK(pieces->cells && pieces->n_pieces >= 1 && pieces->piece >= 0 &&
+                    pieces->piece < pieces->n_pieces,
+                "VTU series in pieces: piece {} of {} (cells given: {})", pieces->piece,
+                pieces->n_pieces, pieces->cells != nullptr);
+  return FieldRestriction(*pieces->cells);
+}
+bool keeps_collection(const std::optional<VtuPieces>& pieces) {
+  return !pieces || pieces->piece == 0;
+}
+}  // namespace
+
 VtuSeriesWriter::VtuSeriesWriter(const std::filesystem::path& directory, const std::string& base,
-                                 VtuOptions options)
+                                 VtuOptions options, std::optional<VtuPieces> pieces)
     : directory_(directory),
       base_(base),
-      options_(options),
-      pvd_((std::filesystem::create_directories(directory), directory / (base + ".pvd"))) {}
+      options_(std::move(options)),
+      pieces_(std::move(pieces)),
+      restriction_(restriction_of(pieces_)) {
+  std::filesystem::create_directories(directory);
+  if (keeps_collection(pieces_)) pvd_.emplace(directory / (base + ".pvd"));
+}
 
 namespace {
 
-/// The datasets of an existing series up to `up_to_time`; the .vtu files of the series that are
-/// not among them are removed.
+/// The datasets of an existing series up to `up_to_time`; the files of the series that are
+/// not among them (nor pieces of them) are removed.
 std::vector<PvdEntry> kept_entries(const std::filesystem::path& directory, const std::string& base,
                                    double up_to_time) {
   namespace fs = std::filesystem;
@@ -94,11 +124,23 @@ std::vector<PvdEntry> kept_entries(const std::filesystem::path& directory, const
   if (fs::exists(pvd, ec))
     for (const PvdEntry& e : read_pvd(pvd))
       if (e.time <= up_to_time) kept.push_back(e);
+  const auto stem = [](std::string_view name) {  // "<base>_<step>" of a dataset or piece
+    for (std::string_view suffix : {".tmp", ".pvtu", ".vtu"})
+      if (name.size() > suffix.size() && name.substr(name.size() - suffix.size()) == suffix)
+        name.remove_suffix(suffix.size());
+    const std::size_t p = name.rfind("_p");
+    const std::size_t step = name.rfind('_', p == std::string_view::npos ? p : p - 1);
+    return p != std::string_view::npos && step != std::string_view::npos && p > step + 6
+               ? name.substr(0, p)
+               : name;
+  };
   for (const fs::directory_entry& entry : fs::directory_iterator(directory)) {
     const std::string name = entry.path().filename().string();
     if (!entry.is_regular_file(ec) || !is_series_file(name, base) || name == base + ".pvd")
       continue;
-    if (std::none_of(kept.begin(), kept.end(), [&](const PvdEntry& e) { return e.file == name; }))
+    if (std::none_of(kept.begin(), kept.end(), [&](const PvdEntry& e) {
+          return e.file == name || stem(e.file) == stem(name);
+        }))
       fs::remove(entry.path(), ec);
   }
   return kept;
@@ -107,18 +149,60 @@ std::vector<PvdEntry> kept_entries(const std::filesystem::path& directory, const
 }  // namespace
 
 VtuSeriesWriter::VtuSeriesWriter(const std::filesystem::path& directory, const std::string& base,
-                                 VtuOptions options, double up_to_time)
+                                 VtuOptions options, double up_to_time,
+                                 std::optional<VtuPieces> pieces)
     : directory_(directory),
       base_(base),
-      options_(options),
-      pvd_(directory / (base + ".pvd"), kept_entries(directory, base, up_to_time)) {}
+      options_(std::move(options)),
+      pieces_(std::move(pieces)),
+      restriction_(restriction_of(pieces_)) {
+  if (keeps_collection(pieces_)) {
+    pvd_.emplace(directory / (base + ".pvd"), kept_entries(directory, base, up_to_time));
+    n_steps_ = static_cast<int>(pvd_->entries().size());
+  } else {
+    // Process 0 drops the later steps; the others only learn how many steps are kept.
+    std::filesystem::create_directories(directory);
+    std::error_code ec;
+    const std::filesystem::path pvd = directory / (base + ".pvd");
+    if (std::filesystem::exists(pvd, ec))
+      for (const PvdEntry& e : read_pvd(pvd))
+        if (e.time <= up_to_time) ++n_steps_;
+  }
+}
 
 std::filesystem::path VtuSeriesWriter::write_step(double time, const mesh::Mesh& mesh,
                                                   std::span<const Field> fields) {
-  const std::string name = fmt::format("{}_{:06d}.vtu", base_, pvd_.entries().size());
-  const std::filesystem::path path = directory_ / name;
-  write_vtu(path, mesh, fields, options_);
-  pvd_.add(time, name);
+  const std::string stem = fmt::format("{}_{:06d}", base_, n_steps_);
+  ++n_steps_;
+  if (!pieces_) {
+    const std::string name = stem + ".vtu";
+    const std::filesystem::path path = directory_ / name;
+    write_vtu(path, mesh, fields, options_);
+    pvd_->add(time, name);
+    return path;
+  }
+  const auto piece_name = [&](int k) { return fmt::format("{}_p{}.vtu", stem, k); };
+  const std::filesystem::path path = directory_ / piece_name(pieces_->piece);
+  // The piece's fields and the cell field "process" (its process: ParaView shows the partition).
+  std::vector<Field> piece_fields;
+  try {
+    const std::span<const Field> restricted = restriction_->restrict(mesh, fields);
+    piece_fields.assign(restricted.begin(), restricted.end());
+    process_ids_.assign(pieces_->cells->cells.size(), pieces_->piece);
+    piece_fields.push_back(
+        cell_field(std::string(piece_array_name), 1, std::span<const std::int32_t>(process_ids_)));
+    write_vtu(path, pieces_->cells->mesh, piece_fields, options_);
+  } catch (...) {
+    if (pieces_->synchronise) pieces_->synchronise(false);
+    throw;
+  }
+  if (pieces_->synchronise) pieces_->synchronise(true);
+  if (pvd_) {
+    std::vector<std::string> names;
+    for (int k = 0; k < pieces_->n_pieces; ++k) names.push_back(piece_name(k));
+    write_pvtu(directory_ / (stem + ".pvtu"), piece_fields, names, options_);
+    pvd_->add(time, stem + ".pvtu");
+  }
   return path;
 }
 

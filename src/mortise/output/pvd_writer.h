@@ -1,7 +1,10 @@
 #pragma once
 // ParaView collection (.pvd) of per-step .vtu files, rewritten after every step so that the
 // collection on disk is valid after each completed step, and a series writer that does both.
+#include <cstdint>
 #include <filesystem>
+#include <functional>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -9,6 +12,7 @@
 
 #include "mortise/mesh/mesh.h"
 #include "mortise/output/field.h"
+#include "mortise/output/pvtu_writer.h"
 #include "mortise/output/vtu_writer.h"
 
 namespace mortise::output {
@@ -44,33 +48,56 @@ class PvdWriter {
 std::vector<PvdEntry> read_pvd(const std::filesystem::path& pvd_path);
 
 /// True for the names of the files a VtuSeriesWriter with `base` writes: <base>.pvd,
-/// <base>_<n>.vtu (n at least six digits) and the same with ".tmp" appended (left by an
-/// interrupted write). Used to clear a series of an earlier run without touching other files.
+/// <base>_<n>.vtu (n at least six digits), in pieces <base>_<n>.pvtu and <base>_<n>_p<k>.vtu,
+/// and the same with ".tmp" appended (left by an interrupted write). Used to clear a series of
+/// an earlier run without touching other files.
 bool is_series_file(std::string_view filename, std::string_view base);
 
+/// The cell field of a piece holding its process (piece) number.
+inline constexpr std::string_view piece_array_name = "process";
+
+/// A series written in pieces, one per process: this process writes piece `piece` of
+/// `n_pieces`, the cells of `cells` (which must outlive the writer). After each piece,
+/// `synchronise(written)` is called, also when writing it failed (written = false; the error is
+/// rethrown after it): a collective that returns once every piece of the step is on disk and
+/// throws when another process's piece failed. Piece 0 then writes the .pvtu and the .pvd.
+struct VtuPieces {
+  int piece = 0;
+  int n_pieces = 1;
+  const mesh::SubMesh* cells = nullptr;
+  std::function<void(bool written)> synchronise;
+};
+
 /// Writes <directory>/<base>_<step>.vtu per step (step = 0, 1, ... as 6 digits) and keeps
-/// <directory>/<base>.pvd up to date. Creates the directory.
+/// <directory>/<base>.pvd up to date. Creates the directory. In pieces: <base>_<step>_p<k>.vtu
+/// per piece k and <base>_<step>.pvtu, which the .pvd lists.
 class VtuSeriesWriter {
  public:
   VtuSeriesWriter(const std::filesystem::path& directory, const std::string& base,
-                  VtuOptions options = {});
+                  VtuOptions options = {}, std::optional<VtuPieces> pieces = {});
   /// Restart: continues the series already in `directory`, keeping its datasets with time <=
   /// `up_to_time` (those of later times, left by the run that is continued, are dropped from the
-  /// .pvd and their .vtu files removed). A missing .pvd starts an empty series.
+  /// .pvd and their files removed). A missing .pvd starts an empty series.
   VtuSeriesWriter(const std::filesystem::path& directory, const std::string& base,
-                  VtuOptions options, double up_to_time);
+                  VtuOptions options, double up_to_time, std::optional<VtuPieces> pieces = {});
 
-  /// Writes the next step; returns the path of the .vtu written.
+  /// Writes the next step (fields of the whole mesh); returns the path of the .vtu (or, in
+  /// pieces, of this process's piece) written.
   std::filesystem::path write_step(double time, const mesh::Mesh& mesh,
                                    std::span<const Field> fields);
 
-  const PvdWriter& collection() const { return pvd_; }
+  /// The collection (process 0 of a series in pieces keeps it; the others have none).
+  const PvdWriter& collection() const { return *pvd_; }
 
  private:
   std::filesystem::path directory_;
   std::string base_;
   VtuOptions options_;
-  PvdWriter pvd_;
+  std::optional<VtuPieces> pieces_;
+  std::optional<FieldRestriction> restriction_;
+  std::optional<PvdWriter> pvd_;
+  std::vector<std::int32_t> process_ids_;
+  int n_steps_ = 0;
 };
 
 }  // namespace mortise::output

@@ -159,6 +159,7 @@ void write_restart(const std::filesystem::path& path, const RestartPoint& p) {
       {"target_cutbacks", p.target_cutbacks},
       {"max_cutbacks_used", p.max_cutbacks_used},
       {"max_cutbacks", p.max_cutbacks},
+      {"processes", p.processes},
       {"input_hash", hex(fnv1a(p.input_text.data(), p.input_text.size()))},
       {"mesh",
        {{"nodes", p.mesh.nodes},
@@ -248,6 +249,7 @@ RestartPoint read_restart(const std::filesystem::path& path) {
     p.increment = h.at("increment").get<double>();
     p.target_cutbacks = h.at("target_cutbacks").get<int>();
     p.max_cutbacks_used = h.at("max_cutbacks_used").get<int>();
+    p.processes = h.value("processes", 1);  // absent in files of before pieces: one process
     p.max_cutbacks = h.at("max_cutbacks").get<int>();
     const nlohmann::json& m = h.at("mesh");
     p.mesh.nodes = m.at("nodes").get<Index>();

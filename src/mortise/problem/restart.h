@@ -53,6 +53,7 @@ struct RestartPoint {
   std::vector<double> times;
   int max_cutbacks = 0;
   MeshFingerprint mesh;
+  int processes = 1;  ///< MPI processes of the run (its VTU results are in that many pieces)
   // The state.
   std::vector<double> state;  ///< the solver's unknowns x
   struct Contact {

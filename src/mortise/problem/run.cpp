@@ -35,6 +35,7 @@
 #include "mortise/problem/restart.h"
 #include "mortise/problem/rigid_modes.h"
 #include "mortise/solver/blas_info.h"
+#include "mortise/solver/graph_partition.h"
 #include "mortise/solver/newton.h"
 #include "mortise/solver/processes.h"
 
@@ -89,9 +90,10 @@ const mesh::SideSet& side_set(const mesh::Mesh& mesh, const input::Reference& re
 /// Writes the results of one converged step (VTU series + optional Exodus), and the t = 0 frame.
 class ResultWriter {
  public:
+  /// `piece`: on several processes, the cells whose VTU piece this process writes.
   ResultWriter(const input::ProblemConfig& config, const mesh::Mesh& mesh, const SolidModel& model,
                const std::filesystem::path& directory, bool has_multipliers,
-               std::optional<double> resume_up_to)
+               std::optional<double> resume_up_to, const mesh::SubMesh* piece)
       : mesh_(mesh),
         fields_(make_field_producers(config, mesh, model, has_multipliers), config.output) {
     // Names for the integer cell fields `block` (the block id) and `body` (1-based body).
@@ -104,12 +106,23 @@ class ResultWriter {
       output::VtuOptions options;
       options.write_block_ids = false;
       options.string_field_data = {{"block_names", block_names}, {"body_names", body_names}};
+      std::optional<output::VtuPieces> pieces;
+      if (piece) {
+        // Every piece is on disk before process 0 lists them; a failed piece stops all.
+        const auto synchronise = [](bool written) {
+          if (solver::any_process(!written) && written)
+            throw OutputError("another process failed to write its piece of the results");
+        };
+        pieces =
+            output::VtuPieces{solver::process_rank(), solver::process_count(), piece, synchronise};
+      }
       if (resume_up_to)
-        vtu_.emplace(directory, results_base, options, *resume_up_to);
+        vtu_.emplace(directory, results_base, options, *resume_up_to, pieces);
       else
-        vtu_.emplace(directory, results_base, options);
+        vtu_.emplace(directory, results_base, options, pieces);
     }
-    if (config.output.exodus) {
+    // One Exodus file, written by process 0 (it has the whole replicated state).
+    if (config.output.exodus && solver::process_rank() == 0) {
       if (resume_up_to)  // restart: results.exo keeps its steps up to the restart time
         exodus_.emplace(directory / exodus_file_name, mesh, *resume_up_to);
       else
@@ -220,8 +233,9 @@ nlohmann::json check_json(const CheckResult& c) {
 
 /// Writes `j` to a temporary next to `path` and renames it over `path`: a reader sees the old
 /// or the new file, complete, never a partial one (also when the disk fills up: then the old one
-/// stays and an OutputError says why).
+/// stays and an OutputError says why). Process 0 writes it; the others do nothing.
 void write_json(const std::filesystem::path& path, const nlohmann::json& j) {
+  if (solver::process_rank() > 0) return;
   const std::filesystem::path tmp = path.string() + ".tmp";
   std::error_code ec;
   {
@@ -242,16 +256,24 @@ void write_json(const std::filesystem::path& path, const nlohmann::json& j) {
 }
 
 /// Runs `write`, reporting a failure of the result writers as an OutputError (exit code 4).
+/// Collective on several processes: every process calls it at the same point of the run (the
+/// model is replicated, so they do), and when writing failed on any of them all throw: process
+/// 0 alone writes the shared files, so its failure must stop the others too.
 template <typename F>
 void writing(F&& write) {
+  std::optional<OutputError> failure;
   try {
     write();
-  } catch (const OutputError&) {
-    throw;
+  } catch (const OutputError& e) {
+    failure = e;
   } catch (const Error& e) {
-    throw OutputError(e.what());
+    failure.emplace(e.what());
   } catch (const std::filesystem::filesystem_error& e) {
-    throw OutputError(e.what());
+    failure.emplace(e.what());
+  }
+  if (solver::any_process(failure.has_value())) {
+    if (failure) throw *failure;
+    throw OutputError("another process failed to write its results (process 0 reports why)");
   }
 }
 
@@ -430,6 +452,29 @@ SolidModelDescription describe_model(const input::ProblemConfig& config, const m
   return d;
 }
 
+mesh::MeshPartition partition_mesh(const mesh::Mesh& mesh, int n_parts) {
+  const Index n_cells = mesh.n_cells();
+  std::vector<int> parts;
+  if (n_parts > 1 && n_cells < n_parts)  // PT-Scotch is not asked to split what cannot be split
+    parts.assign(static_cast<std::size_t>(n_cells), 0);
+  else {
+    std::optional<Error> failure;  // process 0's, given to all before they wait for its parts
+    if (solver::process_rank() == 0) try {
+        mesh::CellGraph cells = mesh::cell_dual_graph(mesh);
+        solver::Graph graph{std::move(cells.offsets), std::move(cells.adjacency)};
+        parts = solver::partition_graph(graph, n_parts);
+      } catch (const Error& e) {
+        failure = e;
+      }
+    if (solver::any_process(failure.has_value())) {
+      if (failure) throw *failure;
+      fail("partitioning the mesh failed on process 0 (it reports why)");
+    }
+  }
+  solver::broadcast(parts);
+  return mesh::make_partition(mesh, std::move(parts), n_parts);
+}
+
 std::size_t remove_previous_results(const std::filesystem::path& directory) {
   namespace fs = std::filesystem;
   std::error_code ec;
@@ -549,6 +594,13 @@ void check_restart(const RestartPoint& point, const std::filesystem::path& file,
             contacts[c]->name(), contacts[c]->n_slave(), point.contacts[c].name,
             point.contacts[c].snapshot.active.size()));
   }
+  if (refused.empty() && point.processes != solver::process_count() && config.output.vtu)
+    refused.push_back(fmt::format(
+        "the stored run's VTU results are in {0} piece(s), one per process: restart it on {0} "
+        "process(es){1}, or without --restart to start over",
+        point.processes,
+        point.processes > 1 ? fmt::format(" (mpirun -np {})", point.processes)
+                            : std::string(" (without mpirun)")));
   if (refused.empty() && point.next_target >= config.steps.times.size())
     refused.push_back(fmt::format(
         "nothing to continue: the stored run completed all its steps (step {}, t = {}); run "
@@ -607,13 +659,21 @@ RunResult run_logged(const input::ProblemConfig& config, const RunOptions& optio
   const std::filesystem::path restart_path = result.output_directory / restart_file_name;
   if (restart) check_restart(*restart, restart_path, text, config, mesh, tied);
   const MeshFingerprint mesh_fingerprint = fingerprint(mesh);
-  log::info("mortise: {} | {} nodes, {} cells, {} dofs, {} blocks, {} thread(s){}",
-            config.title.empty() ? config.source.filename().string() : config.title, mesh.n_nodes(),
-            mesh.n_cells(), model.n_dofs(), mesh.blocks.size(), omp_get_max_threads(),
-            solver::process_count() > 1
-                ? fmt::format(", {} MPI processes (replicated model, distributed linear solve)",
-                              solver::process_count())
-                : std::string());
+  // On several processes: the cells of this process's piece of the results.
+  std::optional<mesh::SubMesh> piece;
+  if (solver::process_count() > 1) {
+    const mesh::MeshPartition partition = partition_mesh(mesh, solver::process_count());
+    piece = mesh::extract_cells(mesh, partition.cells_of(solver::process_rank()));
+  }
+  log::info(
+      "mortise: {} | {} nodes, {} cells, {} dofs, {} blocks, {} thread(s){}",
+      config.title.empty() ? config.source.filename().string() : config.title, mesh.n_nodes(),
+      mesh.n_cells(), model.n_dofs(), mesh.blocks.size(), omp_get_max_threads(),
+      solver::process_count() > 1
+          ? fmt::format(", {} MPI processes (replicated model, distributed linear solve, results "
+                        "in {} pieces)",
+                        solver::process_count(), solver::process_count())
+          : std::string());
   const solver::BlasInfo blas = solver::blas_info();
   log::info("linear algebra: {} ({})", blas.name, blas.path);
   if (!blas.optimised)
@@ -667,13 +727,16 @@ RunResult run_logged(const input::ProblemConfig& config, const RunOptions& optio
     try {
       writing([&] {
         writer.emplace(config, mesh, model, result.output_directory,
-                       !tied.tying_interfaces().empty(), resume_up_to);
-        if (!restart) writer->write_initial();
-        interface_output.emplace(result.output_directory, tied, mesh, resume_up_to);
-        globals.emplace(result.output_directory / globals_file_name, config, mesh, tied,
-                        restart ? restart->step : -1);
+                       !tied.tying_interfaces().empty(), resume_up_to, piece ? &*piece : nullptr);
+        if (solver::process_rank() == 0) {  // the files of the whole model: process 0's
+          interface_output.emplace(result.output_directory, tied, mesh, resume_up_to);
+          globals.emplace(result.output_directory / globals_file_name, config, mesh, tied,
+                          restart ? restart->step : -1);
+        }
         write_json(summary_path, summary);
       });
+      // After every process set up its writer (a restart's later steps are removed by then).
+      if (!restart) writing([&] { writer->write_initial(); });
     } catch (const OutputError& e) {
       record_output_failure(e);
       throw;
@@ -780,11 +843,13 @@ RunResult run_logged(const input::ProblemConfig& config, const RunOptions& optio
           writer->write(
               record.time, u, reactions,
               interface_states.empty() ? std::span<const double>() : std::span<const double>(z));
-          interface_output->write(record.time, std::span<const double>(u.data(), u.size()),
-                                  interface_states, contact_states);
+          if (interface_output)
+            interface_output->write(record.time, std::span<const double>(u.data(), u.size()),
+                                    interface_states, contact_states);
         }
-        globals->write(record, std::span<const double>(reactions.data(), reactions.size()),
-                       interface_states, contact_states);
+        if (globals)
+          globals->write(record, std::span<const double>(reactions.data(), reactions.size()),
+                         interface_states, contact_states);
       });
       for (std::size_t i = 0; i < interface_states.size(); ++i)
         step["interfaces"].push_back({{"name", tied.tying_interfaces()[i].name},
@@ -821,11 +886,14 @@ RunResult run_logged(const input::ProblemConfig& config, const RunOptions& optio
       point.times = config.steps.times;
       point.max_cutbacks = config.steps.max_cutbacks;
       point.mesh = mesh_fingerprint;
+      point.processes = solver::process_count();
       point.state.assign(solver_state.data(), solver_state.data() + solver_state.size());
       for (const auto& ci : tied.contact_interfaces())
         point.contacts.push_back({ci->name(), ci->snapshot()});
       point.pattern = tied.contact_pattern();
-      writing([&] { write_restart(restart_path, point); });
+      writing([&] {
+        if (solver::process_rank() == 0) write_restart(restart_path, point);
+      });
       step_output = output_timer.seconds();
       timings.output += step_output;
     }
@@ -958,11 +1026,16 @@ RunResult run(const input::ProblemConfig& config, const RunOptions& options) {
     fail("internal error: a restart needs the output directory (write_files)");
   validate_output_fields(config.output);  // an input error (exit 3), before the folder changes
   if (options.write_files) {
-    // Before anything is read or solved: a folder that cannot be written is reported now.
-    prepare_output_directory(result.output_directory);
+    // Before anything is read or solved: a folder that cannot be written is reported now. On
+    // several processes, process 0 prepares it and writes the log; the others wait for it.
+    const bool first = solver::process_rank() == 0;
+    writing([&] {
+      if (first) prepare_output_directory(result.output_directory);
+    });
     // A restart file that is missing or damaged is reported before anything in the folder changes.
     if (options.restart) restart = read_restart(result.output_directory / restart_file_name);
     writing([&] {
+      if (!first) return;
       if (!options.restart) removed = remove_previous_results(result.output_directory);
       log_file.emplace(result.output_directory / log_file_name, options.restart);
     });

@@ -91,4 +91,35 @@ int process_count() {
   return count;
 }
 
+void barrier() {
+  if (count <= 1) return;
+#if MORTISE_HAVE_PETSC
+  petsc::check(MPI_Barrier(PETSC_COMM_WORLD), "MPI_Barrier");
+#endif
+}
+
+bool any_process(bool flag) {
+  if (count <= 1) return flag;
+#if MORTISE_HAVE_PETSC
+  int local = flag ? 1 : 0, global = 0;
+  petsc::check(MPI_Allreduce(&local, &global, 1, MPI_INT, MPI_MAX, PETSC_COMM_WORLD),
+               "MPI_Allreduce");
+  return global != 0;
+#else
+  return flag;
+#endif
+}
+
+void broadcast(std::vector<int>& values) {
+  if (count <= 1) return;
+#if MORTISE_HAVE_PETSC
+  long long size = static_cast<long long>(values.size());
+  petsc::check(MPI_Bcast(&size, 1, MPI_LONG_LONG, 0, PETSC_COMM_WORLD), "MPI_Bcast");
+  values.resize(static_cast<std::size_t>(size));
+  if (size > 0)
+    petsc::check(MPI_Bcast(values.data(), static_cast<int>(size), MPI_INT, 0, PETSC_COMM_WORLD),
+                 "MPI_Bcast");
+#endif
+}
+
 }  // namespace mortise::solver

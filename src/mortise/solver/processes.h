@@ -11,6 +11,7 @@
 // On one process (with or without mpirun) nothing of MPI is started before a PETSc solver is
 // first used.
 #include <string>
+#include <vector>
 
 namespace mortise::solver {
 
@@ -25,5 +26,13 @@ void start_processes();
 /// This process's rank and the number of processes (0 and 1 until start_processes()).
 int process_rank();
 int process_count();
+
+/// Waits until every process gets here; nothing on one process.
+void barrier();
+/// True on every process when `flag` is true on any of them (logical-or reduction); `flag` on
+/// one process. Collective: every process must call it.
+bool any_process(bool flag);
+/// Gives every process process 0's `values` (its size too). Collective.
+void broadcast(std::vector<int>& values);
 
 }  // namespace mortise::solver
