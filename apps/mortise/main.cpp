@@ -69,13 +69,15 @@ int main(int argc, char** argv) {
   CLI::App* run_cmd =
       app.add_subcommand("run", "solve a problem file and write its results into a directory");
   run_cmd->footer(
-      std::string("Writes into the output directory: results.pvd and results_<n>.vtu (frame 0 "
-                  "is the\nundeformed mesh at t = 0), results.exo (if output.exodus), "
-                  "summary.json, and\nmortise.log (a copy of what is printed). Files of an "
-                  "earlier run with these names\nare removed first; other files are kept. "
-                  "Ctrl-C stops after the current Newton\niteration and keeps the completed "
-                  "steps (a second Ctrl-C quits at once). After every converged step\n"
-                  "restart.bin is written; --restart continues from it.\n\n") +
+      std::string(
+          "Writes into the output directory: results.pvd and results_<n>.vtu (frame 0 "
+          "is the\nundeformed mesh at t = 0), results.exo (if output.exodus), "
+          "summary.json, and\nmortise.log (a copy of what is printed). Files of an "
+          "earlier run with these names\nare removed first; other files are kept. "
+          "Ctrl-C stops after the current Newton\niteration and keeps the completed "
+          "steps (a second Ctrl-C quits at once). After every converged step\n"
+          "restart.bin is written; --restart continues from it. Under mpirun -np N each step is\n"
+          "results_<n>.pvtu with one piece per process, results_<n>_p<k>.vtu.\n\n") +
       exit_codes_text);
   run_cmd->add_option("file", input, "problem file (YAML)")->required();
   run_cmd->add_option("-o,--output", output,

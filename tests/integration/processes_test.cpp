@@ -245,6 +245,47 @@ TEST(ProcessesRestart, OnTheSameCountContinuesOnAnotherIsRefused) {
       EXPECT_NEAR(pieces.at(x)[c], v[c], 1e-12) << "restarted run differs";
 }
 
+TEST(ProcessesDistributedAssembly, AnElementInvertedOnOneProcessCutsBackOnAll) {
+  if (!solver::petsc_available()) GTEST_SKIP() << "this build has no PETSc";
+  if (!have_mpirun()) GTEST_SKIP() << "no mpirun";
+  // The cantilever under 1500 times its load in one step: Newton inverts a cell (in one
+  // process's part of the mesh) and the step is cut back; the distributed assembly must fail on
+  // every process alike, with that cell's message, and go on as one process does.
+  const fs::path dir = scratch("inverted");
+  YAML::Node root = YAML::LoadFile((source_dir / "examples/cantilever/cantilever.yaml").string());
+  root["loads"][0]["vector"] = std::vector<double>{0, 0, -1500};
+  root["steps"]["n_steps"] = 1;
+  root["steps"]["max_cutbacks"] = 4;
+  root["solver"]["linear"] = "mumps";
+  root["checks"] = YAML::Node(YAML::NodeType::Sequence);
+  const fs::path input = dir / "inverting.yaml";
+  std::ofstream(input) << YAML::Dump(root) << '\n';
+  ASSERT_EQ(run(input, dir / "np1", 1), 0) << text_of(dir.string() + "/np1.log");
+  const nlohmann::json reference = summary(dir / "np1");
+  ASSERT_GE(reference["cutbacks"].size(), 1u);
+  const auto serial = last_step(dir / "np1", "displacement", 1);
+  for (int processes : {2, 3}) {
+    const fs::path out = dir / ("np" + std::to_string(processes));
+    ASSERT_EQ(run(input, out, processes), 0) << text_of(out.string() + ".log");
+    const std::string log = text_of(out.string() + ".log");
+    EXPECT_THAT(log, ::testing::HasSubstr("distributed assembly"));
+    const nlohmann::json s = summary(out);
+    ASSERT_EQ(s["cutbacks"].size(), reference["cutbacks"].size());
+    EXPECT_EQ(s["cutbacks"][0]["reason"], reference["cutbacks"][0]["reason"]);
+    ASSERT_EQ(s["steps"].size(), reference["steps"].size());
+    for (std::size_t k = 0; k < s["steps"].size(); ++k)
+      EXPECT_EQ(s["steps"][k]["iterations"].size(), reference["steps"][k]["iterations"].size());
+    const auto pieces = last_step(out, "displacement", processes);
+    double largest = 0;
+    for (const auto& [x, v] : serial)
+      for (double value : v) largest = std::max(largest, std::abs(value));
+    ASSERT_EQ(pieces.size(), serial.size());
+    for (const auto& [x, v] : serial)
+      for (std::size_t i = 0; i < v.size(); ++i)
+        EXPECT_LE(std::abs(pieces.at(x)[i] - v[i]), 1e-10 * largest) << processes;
+  }
+}
+
 TEST(ProcessesPartition, MoreProcessesThanCellsIsAClearError) {
   if (!solver::petsc_available()) GTEST_SKIP() << "this build has no PETSc";
   if (!have_mpirun()) GTEST_SKIP() << "no mpirun";

@@ -659,21 +659,43 @@ RunResult run_logged(const input::ProblemConfig& config, const RunOptions& optio
   const std::filesystem::path restart_path = result.output_directory / restart_file_name;
   if (restart) check_restart(*restart, restart_path, text, config, mesh, tied);
   const MeshFingerprint mesh_fingerprint = fingerprint(mesh);
-  // On several processes: the cells of this process's piece of the results.
+  // On several processes: the mesh partition, the cells of this process's piece of the results,
+  // and, with a PETSc solver and no interfaces yet, the distributed assembly (each process
+  // computes the cells of its nodes, the PETSc matrix gets its rows from their owners).
+  std::optional<mesh::MeshPartition> partition;
   std::optional<mesh::SubMesh> piece;
-  if (solver::process_count() > 1) {
-    const mesh::MeshPartition partition = partition_mesh(mesh, solver::process_count());
-    piece = mesh::extract_cells(mesh, partition.cells_of(solver::process_rank()));
+  bool distributed_assembly = false;
+  const int rank = solver::process_rank(), n_processes = solver::process_count();
+  if (n_processes > 1) {
+    partition = partition_mesh(mesh, n_processes);
+    piece = mesh::extract_cells(mesh, partition->cells_of(rank));
+    distributed_assembly =
+        solver::uses_petsc(config.solver.linear.kind) && config.interfaces.empty();
+    if (distributed_assembly) {
+      std::vector<char> owned(static_cast<std::size_t>(mesh.n_nodes()));
+      for (std::size_t n = 0; n < owned.size(); ++n) owned[n] = partition->node_owner[n] == rank;
+      model.distribute(std::move(owned));
+    }
   }
-  log::info(
-      "mortise: {} | {} nodes, {} cells, {} dofs, {} blocks, {} thread(s){}",
-      config.title.empty() ? config.source.filename().string() : config.title, mesh.n_nodes(),
-      mesh.n_cells(), model.n_dofs(), mesh.blocks.size(), omp_get_max_threads(),
-      solver::process_count() > 1
-          ? fmt::format(", {} MPI processes (replicated model, distributed linear solve, results "
-                        "in {} pieces)",
-                        solver::process_count(), solver::process_count())
-          : std::string());
+  log::info("mortise: {} | {} nodes, {} cells, {} dofs, {} blocks, {} thread(s){}",
+            config.title.empty() ? config.source.filename().string() : config.title, mesh.n_nodes(),
+            mesh.n_cells(), model.n_dofs(), mesh.blocks.size(), omp_get_max_threads(),
+            n_processes > 1
+                ? fmt::format(
+                      ", {} MPI processes ({} assembly, {} linear solve, results in {} pieces)",
+                      n_processes, distributed_assembly ? "distributed" : "replicated",
+                      solver::uses_petsc(config.solver.linear.kind) ? "distributed" : "replicated",
+                      n_processes)
+                : std::string());
+  if (n_processes > 1 && !solver::uses_petsc(config.solver.linear.kind))
+    log::warning(
+        "linear solver {} is serial: each of the {} processes solves the whole system; choose "
+        "solver.linear: mumps, gamg or hypre to distribute it",
+        solver::name(config.solver.linear.kind), n_processes);
+  else if (n_processes > 1 && !distributed_assembly)
+    log::info(
+        "the assembly is replicated (every process assembles the whole system): the distributed "
+        "assembly does not cover mesh tying and contact interfaces yet");
   const solver::BlasInfo blas = solver::blas_info();
   log::info("linear algebra: {} ({})", blas.name, blas.path);
   if (!blas.optimised)
@@ -748,6 +770,8 @@ RunResult run_logged(const input::ProblemConfig& config, const RunOptions& optio
   solver::SteppingSettings steps{config.steps.times, config.steps.max_cutbacks};
   solver::LinearSolver linear(config.solver.linear);
   if (linear.wants_near_null_space()) linear.set_near_null_space(tied.near_null_space());
+  // Each process's rows are complete only on that process: the nodes' owners own the rows.
+  if (distributed_assembly) linear.set_row_ownership({3, partition->node_owner});
 
   fem::Vector state = tied.initial_state();
   solver::SteppingStart start;

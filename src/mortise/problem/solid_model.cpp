@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <limits>
+#include <optional>
 
 #include "mortise/base/error.h"
 #include "mortise/base/first_error.h"
@@ -12,6 +13,7 @@
 #include "mortise/mechanics/body_force_field.h"
 #include "mortise/mechanics/solid_element.h"
 #include "mortise/mechanics/surface_load.h"
+#include "mortise/solver/processes.h"
 
 namespace mortise::problem {
 namespace {
@@ -88,7 +90,43 @@ SolidModel::SolidModel(const mesh::Mesh& mesh, SolidModelDescription description
 
 SolidModel::~SolidModel() = default;
 
+void SolidModel::distribute(std::vector<char> owned) {
+  MORTISE_CHECK(static_cast<Index>(owned.size()) == mesh_.n_nodes(),
+                "SolidModel::distribute: {} owner flags for {} nodes", owned.size(),
+                mesh_.n_nodes());
+  owned_ = std::move(owned);
+  // Only the cells touching an owned node (the colouring stays valid for any subset of cells).
+  for (std::size_t b = 0; b < description_.blocks.size(); ++b) {
+    const mesh::Block& block = mesh_.blocks[description_.blocks[b].block];
+    for (std::vector<Index>& colour : block_colours_[b])
+      std::erase_if(colour, [&](Index c) {
+        const auto nodes = block.cell(c);
+        return std::none_of(nodes.begin(), nodes.end(),
+                            [&](Index n) { return owned_[static_cast<std::size_t>(n)] != 0; });
+      });
+  }
+}
+
 void SolidModel::assemble(double t, const fem::Vector& u, fem::Vector& R, fem::SparseMatrix* K) {
+  if (!distributed()) {
+    assemble_here(t, u, R, K);
+    return;
+  }
+  std::optional<std::string> failure;
+  try {
+    assemble_here(t, u, R, K);
+  } catch (const Error& e) {
+    failure = e.what();
+  }
+  if (const std::optional<std::string> first = solver::first_error(failure)) throw Error(*first);
+  // Each row from the process owning its node: complete there, partial elsewhere.
+  for (Index n = 0; n < mesh_.n_nodes(); ++n)
+    if (!owned_[static_cast<std::size_t>(n)]) R.segment<3>(3 * n).setZero();
+  solver::sum_over_processes(std::span<double>(R.data(), static_cast<std::size_t>(R.size())));
+}
+
+void SolidModel::assemble_here(double t, const fem::Vector& u, fem::Vector& R,
+                               fem::SparseMatrix* K) {
   R.setZero(n_dofs());
   double* values = nullptr;
   const int* outer = nullptr;

@@ -91,6 +91,15 @@ class SolidModel final : public solver::NonlinearProblem {
   /// Nodes attached to no cell of any body (they are held fixed).
   const std::vector<Index>& orphan_nodes() const { return orphan_nodes_; }
 
+  /// Distributed assembly on several processes (the mesh replicated on each): this process owns
+  /// the nodes with owned[node] != 0 and computes only the cells touching them (its cells and a
+  /// layer of ghost cells), so that the tangent's rows of its nodes are complete and the others
+  /// are not; the residual is summed over the processes, complete on every one. An element
+  /// failure on any process fails the assembly on all, with the same message. Collective: every
+  /// process calls assemble() alike. Loads on faces and body forces are computed whole.
+  void distribute(std::vector<char> owned);
+  bool distributed() const { return !owned_.empty(); }
+
  private:
   struct Workspace;
   const mesh::Mesh& mesh_;
@@ -104,7 +113,10 @@ class SolidModel final : public solver::NonlinearProblem {
   std::vector<std::vector<fem::ScatterMap>> load_scatter_;
   std::vector<std::vector<std::vector<std::vector<Index>>>> load_colours_;
   std::vector<Index> orphan_nodes_;
+  std::vector<char> owned_;  ///< per node, distributed assembly only
   std::unique_ptr<Workspace> workspace_;
+
+  void assemble_here(double t, const fem::Vector& u, fem::Vector& R, fem::SparseMatrix* K);
 };
 
 }  // namespace mortise::problem

@@ -210,6 +210,10 @@ void LinearSolver::set_near_null_space(NearNullSpace space) {
   if (impl_->petsc) impl_->petsc->set_near_null_space(std::move(space));
 }
 
+void LinearSolver::set_row_ownership(RowOwnership ownership) {
+  if (impl_->petsc) impl_->petsc->set_row_ownership(std::move(ownership));
+}
+
 std::string_view LinearSolver::backend() const {
   if (impl_->petsc) return impl_->petsc->backend();
   return impl_->using_cholmod ? "cholmod" : "umfpack";

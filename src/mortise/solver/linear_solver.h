@@ -59,6 +59,15 @@ struct NearNullSpace {
   std::vector<fem::Vector> vectors;
 };
 
+/// Which process owns which rows of the system, for the distributed PETSc solvers on several
+/// processes: owner[k] owns rows block_size * k .. block_size * (k + 1) - 1. PETSc numbers the
+/// rows process by process (each process's in increasing order); the solver maps b and x.
+/// Without one, the rows are split into equal contiguous ranges of whole blocks.
+struct RowOwnership {
+  int block_size = 1;
+  std::vector<int> owner;
+};
+
 /// Accumulated work of a LinearSolver (seconds and counts).
 struct LinearSolverTimes {
   double symbolic = 0, numeric = 0, solve = 0;
@@ -114,6 +123,11 @@ class LinearSolver {
   bool wants_near_null_space() const;
   /// The near-null space for the matrices factorised from now on.
   void set_near_null_space(NearNullSpace space);
+  /// On several processes: the rows each process owns, for the matrices factorised from now on
+  /// (a distributed assembly completes only those rows on each process: SolidModel::
+  /// distribute()). Throws mortise::Error when a matrix of another size is factorised then.
+  /// Ignored by the serial solvers and on one process.
+  void set_row_ownership(RowOwnership ownership);
   /// The backend actually used by the last factorisation ("cholmod", "umfpack", "mumps",
   /// "gamg", "hypre").
   std::string_view backend() const;

@@ -8,6 +8,8 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <tuple>
+#include <utility>
 #include <vector>
 
 #include "mortise/base/log.h"
@@ -51,6 +53,11 @@ struct PetscSolver::Impl {
   /// receives the whole solution (to_all), local_row_ptr / local_cols are A's owned rows.
   bool distributed = false;
   PetscInt row_begin = 0, row_end = 0;
+  RowOwnership ownership;  ///< as given (empty: equal contiguous ranges)
+  /// Several processes: PETSc's number of every row, and this process's rows (in PETSc order:
+  /// petsc_row[owned_rows[i]] == row_begin + i).
+  std::vector<PetscInt> petsc_row;
+  std::vector<Index> owned_rows;
   std::vector<PetscInt> local_row_ptr, local_cols;
   std::vector<PetscScalar> local_values;
   Vec x_all = nullptr;
@@ -161,15 +168,96 @@ struct PetscSolver::Impl {
     check(KSPSetOperators(ksp, A, A), "KSPSetOperators");
   }
 
-  /// Several processes: a distributed matrix of M's rows, this process's block of them (whole
-  /// nodal blocks), copied. Every process holds all of M (the replicated model, processes.h).
+  /// Several processes: PETSc's numbering of M's n rows, from `ownership` or (without one)
+  /// equal contiguous ranges of whole blocks of `bs` rows.
+  void number_rows(PetscInt n, int bs) {
+    const int ranks = process_count(), rank = process_rank();
+    std::vector<int> owner;
+    int owner_bs = bs;
+    if (ownership.owner.empty()) {
+      const PetscInt blocks = n / bs;
+      owner.resize(static_cast<std::size_t>(blocks));
+      for (int p = 0; p < ranks; ++p)
+        for (PetscInt k = blocks * p / ranks; k < blocks * (p + 1) / ranks; ++k)
+          owner[static_cast<std::size_t>(k)] = p;
+    } else {
+      owner_bs = ownership.block_size;
+      MORTISE_CHECK(static_cast<PetscInt>(ownership.owner.size()) * owner_bs == n,
+                    "internal error: the row ownership covers {} rows, the matrix has {}",
+                    ownership.owner.size() * static_cast<std::size_t>(owner_bs), n);
+      owner = ownership.owner;
+    }
+    std::vector<PetscInt> start(static_cast<std::size_t>(ranks) + 1, 0);
+    for (int p : owner) {
+      MORTISE_CHECK(p >= 0 && p < ranks, "internal error: rows owned by process {} of {}", p,
+                    ranks);
+      start[static_cast<std::size_t>(p) + 1] += owner_bs;
+    }
+    for (int p = 0; p < ranks; ++p) start[p + 1] += start[p];
+    std::vector<PetscInt> next(start.begin(), start.end() - 1);
+    petsc_row.assign(static_cast<std::size_t>(n), 0);
+    owned_rows.clear();
+    for (PetscInt k = 0; k < static_cast<PetscInt>(owner.size()); ++k) {
+      const int p = owner[static_cast<std::size_t>(k)];
+      for (int c = 0; c < owner_bs; ++c) {
+        const PetscInt row = k * owner_bs + c;
+        petsc_row[static_cast<std::size_t>(row)] = next[p]++;
+        if (p == rank) owned_rows.push_back(static_cast<Index>(row));
+      }
+    }
+    row_begin = start[rank];
+    row_end = start[rank + 1];
+  }
+
+  /// This process's rows of M (number_rows()) in compressed rows with PETSc's column numbers,
+  /// sorted in each row as PETSc stores them.
+  void extract_owned_rows(const fem::SparseMatrix& M) {
+    const auto n = static_cast<PetscInt>(M.cols());
+    const int* outer = M.outerIndexPtr();
+    const int* inner = M.innerIndexPtr();
+    std::vector<PetscInt> local(static_cast<std::size_t>(n), -1);
+    for (std::size_t i = 0; i < owned_rows.size(); ++i)
+      local[static_cast<std::size_t>(owned_rows[i])] = static_cast<PetscInt>(i);
+    const auto n_local = static_cast<PetscInt>(owned_rows.size());
+    local_row_ptr.assign(static_cast<std::size_t>(n_local) + 1, 0);
+    for (PetscInt j = 0; j < n; ++j)
+      for (int p = outer[j]; p < outer[j + 1]; ++p)
+        if (local[inner[p]] >= 0) ++local_row_ptr[local[inner[p]] + 1];
+    for (PetscInt i = 0; i < n_local; ++i) local_row_ptr[i + 1] += local_row_ptr[i];
+    const auto nnz = static_cast<std::size_t>(local_row_ptr.back());
+    local_cols.assign(nnz, 0);
+    csr_to_csc.assign(nnz, 0);
+    std::vector<PetscInt> next(local_row_ptr.begin(), local_row_ptr.end() - 1);
+    for (PetscInt j = 0; j < n; ++j)
+      for (int p = outer[j]; p < outer[j + 1]; ++p)
+        if (const PetscInt i = local[inner[p]]; i >= 0) {
+          const PetscInt k = next[i]++;
+          local_cols[k] = petsc_row[static_cast<std::size_t>(j)];
+          csr_to_csc[k] = p;
+        }
+    // Renumbered columns are no longer in order: sort each row (with its map entries).
+    std::vector<std::pair<PetscInt, int>> row;
+    for (PetscInt i = 0; i < n_local; ++i) {
+      const PetscInt first = local_row_ptr[i], last = local_row_ptr[i + 1];
+      row.clear();
+      for (PetscInt k = first; k < last; ++k) row.emplace_back(local_cols[k], csr_to_csc[k]);
+      std::sort(row.begin(), row.end());
+      for (PetscInt k = first; k < last; ++k)
+        std::tie(local_cols[k], csr_to_csc[k]) = row[k - first];
+    }
+    local_values.resize(nnz);
+    for (std::size_t k = 0; k < nnz; ++k) local_values[k] = M.valuePtr()[csr_to_csc[k]];
+  }
+
+  /// Several processes: a distributed matrix of M's rows, this process's rows of them (whole
+  /// nodal blocks), copied. Every process holds M: all of it (the replicated model,
+  /// processes.h), or complete in its own rows (a distributed assembly).
   void build_distributed(const fem::SparseMatrix& M) {
     const auto n = static_cast<PetscInt>(M.rows());
     const int bs =
         (null_space.block_size > 1 && n % null_space.block_size == 0) ? null_space.block_size : 1;
-    const PetscInt blocks = n / bs;
-    const int ranks = process_count(), rank = process_rank();
-    extract_rows(M, bs * (blocks * rank / ranks), bs * (blocks * (rank + 1) / ranks));
+    number_rows(n, bs);
+    extract_owned_rows(M);
     const PetscInt n_local = row_end - row_begin;
     destroy_matrix();
     check(MatCreate(PETSC_COMM_WORLD, &A), "MatCreate");
@@ -228,7 +316,10 @@ struct PetscSolver::Impl {
       check(VecGetOwnershipRange(vecs[k], &lo, &hi), "VecGetOwnershipRange");
       PetscScalar* a = nullptr;
       check(VecGetArray(vecs[k], &a), "VecGetArray");
-      std::copy(basis[k].data() + lo, basis[k].data() + hi, a);
+      if (distributed)  // this process's rows, in PETSc's order
+        for (std::size_t i = 0; i < owned_rows.size(); ++i) a[i] = basis[k][owned_rows[i]];
+      else
+        std::copy(basis[k].data() + lo, basis[k].data() + hi, a);
       check(VecRestoreArray(vecs[k], &a), "VecRestoreArray");
     }
     MatNullSpace space = nullptr;
@@ -371,7 +462,7 @@ void PetscSolver::solve(const fem::Vector& rhs, fem::Vector& sol, double residua
     // This process's rows of b in, the whole x out (to every process).
     PetscScalar* a = nullptr;
     check(VecGetArray(s.b, &a), "VecGetArray");
-    std::copy(rhs.data() + s.row_begin, rhs.data() + s.row_end, a);
+    for (std::size_t i = 0; i < s.owned_rows.size(); ++i) a[i] = rhs[s.owned_rows[i]];
     check(VecRestoreArray(s.b, &a), "VecRestoreArray");
     check(KSPSolve(s.ksp, s.b, s.x), "KSPSolve");
     check(VecScatterBegin(s.to_all, s.x, s.x_all, INSERT_VALUES, SCATTER_FORWARD),
@@ -379,7 +470,8 @@ void PetscSolver::solve(const fem::Vector& rhs, fem::Vector& sol, double residua
     check(VecScatterEnd(s.to_all, s.x, s.x_all, INSERT_VALUES, SCATTER_FORWARD), "VecScatterEnd");
     const PetscScalar* all = nullptr;
     check(VecGetArrayRead(s.x_all, &all), "VecGetArrayRead");
-    std::copy(all, all + rhs.size(), sol.data());
+    for (Eigen::Index row = 0; row < rhs.size(); ++row)
+      sol[row] = all[s.petsc_row[static_cast<std::size_t>(row)]];
     check(VecRestoreArrayRead(s.x_all, &all), "VecRestoreArrayRead");
   } else {
     check(VecPlaceArray(s.b, const_cast<double*>(rhs.data())), "VecPlaceArray");  // read only
@@ -416,6 +508,11 @@ void PetscSolver::set_near_null_space(NearNullSpace space) {
   impl_->pattern = {};  // the next factorize() builds a matrix with the space (and block size)
 }
 
+void PetscSolver::set_row_ownership(RowOwnership ownership) {
+  impl_->ownership = std::move(ownership);
+  impl_->pattern = {};  // the next factorize() builds a matrix with these rows
+}
+
 std::string_view PetscSolver::backend() const {
   return name(impl_->settings.kind);
 }
@@ -435,6 +532,7 @@ PetscSolver::~PetscSolver() = default;
 void PetscSolver::factorize(const fem::SparseMatrix&, bool, LinearSolverTimes&) {}
 void PetscSolver::solve(const fem::Vector&, fem::Vector&, double, LinearSolverTimes&) {}
 void PetscSolver::set_near_null_space(NearNullSpace) {}
+void PetscSolver::set_row_ownership(RowOwnership) {}
 std::string_view PetscSolver::backend() const {
   return "none";
 }

@@ -29,6 +29,7 @@ class PetscSolver {
   void solve(const fem::Vector& b, fem::Vector& x, double residual_target,
              LinearSolverTimes& times);
   void set_near_null_space(NearNullSpace space);
+  void set_row_ownership(RowOwnership ownership);
   std::string_view backend() const;
 
  private:

@@ -122,4 +122,33 @@ void broadcast(std::vector<int>& values) {
 #endif
 }
 
+void sum_over_processes(std::span<double> values) {
+  if (count <= 1 || values.empty()) return;
+#if MORTISE_HAVE_PETSC
+  petsc::check(MPI_Allreduce(MPI_IN_PLACE, values.data(), static_cast<int>(values.size()),
+                             MPI_DOUBLE, MPI_SUM, PETSC_COMM_WORLD),
+               "MPI_Allreduce");
+#endif
+}
+
+std::optional<std::string> first_error(const std::optional<std::string>& local) {
+  if (count <= 1) return local;
+#if MORTISE_HAVE_PETSC
+  int mine = local ? rank : count, first = count;
+  petsc::check(MPI_Allreduce(&mine, &first, 1, MPI_INT, MPI_MIN, PETSC_COMM_WORLD),
+               "MPI_Allreduce");
+  if (first == count) return std::nullopt;
+  long long size = rank == first ? static_cast<long long>(local->size()) : 0;
+  petsc::check(MPI_Bcast(&size, 1, MPI_LONG_LONG, first, PETSC_COMM_WORLD), "MPI_Bcast");
+  std::string message = rank == first ? *local : std::string(static_cast<std::size_t>(size), ' ');
+  if (size > 0)
+    petsc::check(
+        MPI_Bcast(message.data(), static_cast<int>(size), MPI_CHAR, first, PETSC_COMM_WORLD),
+        "MPI_Bcast");
+  return message;
+#else
+  return local;
+#endif
+}
+
 }  // namespace mortise::solver

@@ -1,15 +1,25 @@
 #pragma once
 // The MPI processes of a run. Mortise runs on several processes (`mpirun -np N mortise run ...`)
-// with a replicated model: every process reads the whole mesh, assembles the whole system and
-// takes every decision (Newton, active sets, cutbacks) itself, identically; the PETSc linear
-// solvers (mumps, gamg, hypre) solve that system distributed, each process owning a block of its
-// rows, and give every process the whole solution. The SuiteSparse solvers solve it on every
-// process alike. Process 0 writes the results; the others write into a scratch directory that is
-// removed at the end. The mesh, the assembly and the interfaces are not partitioned yet: memory
-// does not shrink with N, and only the linear solve runs in parallel.
+// with a replicated mesh: every process reads the whole mesh and takes every decision (Newton,
+// active sets, cutbacks) itself, identically. The mesh is partitioned (Scotch, one part per
+// process); each process writes the VTU piece of its cells and process 0 the shared files.
+// With a PETSc linear solver (mumps, gamg, hypre) the system is solved distributed, each
+// process owning the rows of its nodes; for a model without interfaces the assembly is
+// distributed too (each process computes the cells touching its nodes, and only its rows of the
+// tangent are complete there; the residual is summed over the processes). With interfaces
+// (tying, contact) every process assembles the whole system. The SuiteSparse solvers solve it
+// on every process alike. Memory does not shrink with N yet: every process holds the mesh and
+// the whole (replicated) vectors and matrix pattern.
+//
+// Collectives (barrier, any_process, broadcast, ...) must be called by every process at the
+// same point of the run; since the run is replicated they are, and a failure seen by one process
+// (a result file it could not write, an element that inverted in its cells) is agreed on so that
+// all stop or retry together.
 //
 // On one process (with or without mpirun) nothing of MPI is started before a PETSc solver is
 // first used.
+#include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -34,5 +44,11 @@ void barrier();
 bool any_process(bool flag);
 /// Gives every process process 0's `values` (its size too). Collective.
 void broadcast(std::vector<int>& values);
+/// Replaces `values` on every process by their sum over the processes (same size on all).
+/// Collective.
+void sum_over_processes(std::span<double> values);
+/// The message of the lowest-ranked process that has one (nullopt when none has): a failure
+/// seen by some processes becomes the same failure on all. Collective.
+std::optional<std::string> first_error(const std::optional<std::string>& local);
 
 }  // namespace mortise::solver
