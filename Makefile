@@ -15,7 +15,7 @@ DEMO_OUT ?= results/demo
 PREFIX ?= /usr/local
 FUZZ_TIME ?= 30
 
-.PHONY: all setup configure build test demo install asan tsan fuzz bench scaling format clean
+.PHONY: all setup configure build test demo install asan tsan fuzz bench scaling mpi-examples format clean
 
 all: build
 
@@ -75,6 +75,12 @@ scaling: configure
 	@bash scripts/setup_bench.sh
 	@cmake --build --preset $(PRESET) -j $(JOBS) --target mortise_app
 	@/usr/bin/python3 bench/scaling_study.py --docs $(SCALING_ARGS)
+
+# Every example with checks on 1, 2 and 3 MPI processes, with its own linear solver and with
+# mumps (issue 12; the CI runs a quick subset in tests/integration/processes_test.cpp).
+MPI_EXAMPLES_ARGS ?= --linear mumps
+mpi-examples: build
+	@/usr/bin/python3 scripts/mpi_examples.py $(MPI_EXAMPLES_ARGS)
 
 format:
 	@find src apps tests bench fuzz -name '*.h' -o -name '*.cpp' | xargs clang-format -i

@@ -64,6 +64,12 @@ fs::path with_linear_solver(const std::string& example, const std::string& linea
   root["solver"]["linear"] = linear;
   const fs::path path = dir / (fs::path(example).stem().string() + "_" + linear + ".yaml");
   std::ofstream(path) << YAML::Dump(root) << '\n';
+  // Mesh files are named relative to the input: copy the example's along.
+  for (const auto& entry :
+       fs::directory_iterator((source_dir / "examples" / example).parent_path()))
+    if (const auto ext = entry.path().extension(); ext == ".geo" || ext == ".msh" || ext == ".exo")
+      fs::copy_file(entry.path(), dir / entry.path().filename(),
+                    fs::copy_options::overwrite_existing);
   return path;
 }
 
@@ -177,13 +183,17 @@ TEST_P(Processes, AgreeWithOneProcessAndPassTheChecks) {
     EXPECT_EQ(s["processes"], processes);
     for (const auto& check : s["checks"]) EXPECT_TRUE(check["passed"].get<bool>()) << check;
     // Every global value of every step (reactions, contact forces, active-set sizes) as on one
-    // process, to 1e-10 of the largest magnitude of its quantity (all components, all steps),
-    // or 1e-12 absolute for quantities that are zero to round-off (the reactions on a loaded
-    // face, the penetration of an exact patch test).
+    // process, to 1e-10 of the largest magnitude of its quantity (all components, all steps);
+    // quantities that are zero to round-off (the reactions on a loaded face, the forces on a
+    // tie across which nothing is transmitted, the penetration of an exact patch test) to
+    // 1e-13 of the largest global value of the run, or 1e-12.
     const auto rows = globals(out);
     const auto names = globals_header(out);
     ASSERT_EQ(rows.size(), reference.size());
     ASSERT_EQ(names.size(), reference.front().size());
+    double table_max = 0;
+    for (const auto& r : reference)
+      for (double v : r) table_max = std::max(table_max, std::abs(v));
     for (std::size_t col = 0; col < reference.front().size(); ++col) {
       double scale = 0;
       for (std::size_t other = 0; other < names.size(); ++other)
@@ -191,7 +201,8 @@ TEST_P(Processes, AgreeWithOneProcessAndPassTheChecks) {
           for (const auto& r : reference) scale = std::max(scale, std::abs(r[other]));
       for (std::size_t k = 0; k < rows.size(); ++k) {
         ASSERT_EQ(rows[k].size(), reference[k].size());
-        EXPECT_LE(std::abs(rows[k][col] - reference[k][col]), 1e-10 * scale + 1e-12)
+        EXPECT_LE(std::abs(rows[k][col] - reference[k][col]),
+                  1e-10 * scale + 1e-13 * table_max + 1e-12)
             << processes << " processes, step row " << k << ", " << names[col];
       }
     }
@@ -302,16 +313,23 @@ TEST(ProcessesPartition, MoreProcessesThanCellsIsAClearError) {
                                    "mesh has 2 cells): run on fewer processes"));
 }
 
-INSTANTIATE_TEST_SUITE_P(Examples, Processes,
-                         ::testing::Values(Case{"cantilever/cantilever.yaml", "gamg"},
-                                           Case{"cantilever/cantilever.yaml", "mumps"},
-                                           Case{"contact_patch/contact_patch_hex8.yaml", "hypre"},
-                                           Case{"contact_patch/contact_patch_hex8.yaml", "mumps"}),
-                         [](const ::testing::TestParamInfo<Case>& param_info) {
-                           std::string n = fs::path(param_info.param.example).stem().string() +
-                                           "_" + param_info.param.linear;
-                           return n;
-                         });
+INSTANTIATE_TEST_SUITE_P(
+    Examples, Processes,
+    ::testing::Values(Case{"cantilever/cantilever.yaml", "gamg"},
+                      Case{"cantilever/cantilever.yaml", "mumps"},
+                      Case{"uniaxial_tension_svk/uniaxial_tension_svk.yaml", "mumps"},
+                      Case{"uniaxial_compression_neohooke/"
+                           "uniaxial_compression_neohooke.yaml",
+                           "gamg"},
+                      Case{"gmsh_uniaxial/gmsh_uniaxial.yaml", "mumps"},
+                      Case{"meshtying_patch/meshtying_patch_hex8.yaml", "mumps"},
+                      Case{"contact_patch/contact_patch_hex8.yaml", "hypre"},
+                      Case{"contact_patch/contact_patch_hex8.yaml", "mumps"}),
+    [](const ::testing::TestParamInfo<Case>& param_info) {
+      std::string n =
+          fs::path(param_info.param.example).stem().string() + "_" + param_info.param.linear;
+      return n;
+    });
 
 }  // namespace
 }  // namespace mortise
