@@ -144,11 +144,12 @@ int main(int argc, char** argv) {
       const problem::InterfaceSystem system(config, mesh, model);
       problem::require_held_in_place(config, mesh, d);
       problem::validate_output_fields(config.output);
-      fmt::print(
-          "{}: ok ({} nodes, {} cells, {} blocks, {} bodies, {} interfaces, {} steps, {} "
-          "checks)\n",
-          input, mesh.n_nodes(), mesh.n_cells(), mesh.blocks.size(), config.bodies.size(),
-          config.interfaces.size(), config.steps.times.size(), config.checks.size());
+      if (solver::process_rank() == 0)  // under mpirun: once
+        fmt::print(
+            "{}: ok ({} nodes, {} cells, {} blocks, {} bodies, {} interfaces, {} steps, {} "
+            "checks)\n",
+            input, mesh.n_nodes(), mesh.n_cells(), mesh.blocks.size(), config.bodies.size(),
+            config.interfaces.size(), config.steps.times.size(), config.checks.size());
       return problem::exit_ok;
     } catch (const Error& e) {
       return report(e, problem::exit_input_error);

@@ -297,6 +297,23 @@ TEST(ProcessesDistributedAssembly, AnElementInvertedOnOneProcessCutsBackOnAll) {
   }
 }
 
+TEST(ProcessesOutput, APieceOneProcessCannotWriteStopsAll) {
+  if (!solver::petsc_available()) GTEST_SKIP() << "this build has no PETSc";
+  if (!have_mpirun()) GTEST_SKIP() << "no mpirun";
+  // A directory where process 1's piece of step 1 goes: only process 1 fails to write, and
+  // every process must stop (exit 4) rather than wait for it; the earlier frame stays.
+  const fs::path dir = scratch("piece_fails");
+  const fs::path out = dir / "out";
+  fs::create_directories(out / "results_000001_p1.vtu");
+  EXPECT_EQ(run(source_dir / "examples/cantilever/cantilever.yaml", out, 2), 4);
+  const nlohmann::json s = summary(out);
+  EXPECT_EQ(s["status"], "output_failed");
+  EXPECT_THAT(s["failure"].get<std::string>(), ::testing::HasSubstr("another process failed"));
+  EXPECT_TRUE(fs::exists(out / "results_000000.pvtu"));
+  EXPECT_TRUE(fs::exists(out / "results_000000_p1.vtu"));
+  EXPECT_FALSE(fs::exists(out / "results_000001.pvtu"));
+}
+
 TEST(ProcessesPartition, MoreProcessesThanCellsIsAClearError) {
   if (!solver::petsc_available()) GTEST_SKIP() << "this build has no PETSc";
   if (!have_mpirun()) GTEST_SKIP() << "no mpirun";

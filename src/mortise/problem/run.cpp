@@ -667,8 +667,14 @@ RunResult run_logged(const input::ProblemConfig& config, const RunOptions& optio
   bool distributed_assembly = false;
   const int rank = solver::process_rank(), n_processes = solver::process_count();
   if (n_processes > 1) {
+    Timer partition_timer;
     partition = partition_mesh(mesh, n_processes);
     piece = mesh::extract_cells(mesh, partition->cells_of(rank));
+    std::vector<Index> sizes(static_cast<std::size_t>(n_processes), 0);
+    for (int p : partition->cell_part) ++sizes[static_cast<std::size_t>(p)];
+    log::info("mesh partition (Scotch): {} parts of {} to {} cells, in {}", n_processes,
+              *std::min_element(sizes.begin(), sizes.end()),
+              *std::max_element(sizes.begin(), sizes.end()), seconds(partition_timer.seconds()));
     distributed_assembly =
         solver::uses_petsc(config.solver.linear.kind) && config.interfaces.empty();
     if (distributed_assembly) {
