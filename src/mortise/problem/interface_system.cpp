@@ -506,6 +506,43 @@ solver::NearNullSpace InterfaceSystem::near_null_space() const {
   return space;
 }
 
+std::optional<solver::RowOwnership> InterfaceSystem::distribute(std::span<const int> node_owner,
+                                                                int rank) {
+  if (!contacts_.empty() || n_saddle_ > 0) return std::nullopt;
+  const Index n_nodes = mesh_.n_nodes();
+  MORTISE_CHECK(static_cast<Index>(node_owner.size()) == n_nodes,
+                "InterfaceSystem::distribute: {} node owners for {} nodes", node_owner.size(),
+                n_nodes);
+  std::vector<char> owned(static_cast<std::size_t>(n_nodes), 0);
+  for (Index n = 0; n < n_nodes; ++n) owned[static_cast<std::size_t>(n)] = node_owner[n] == rank;
+  std::vector<char> complete = owned;
+  solver::RowOwnership ownership;
+  ownership.block_size = 1;
+  ownership.owner.resize(static_cast<std::size_t>(n_dofs()));
+  if (ties_.empty()) {
+    for (Index d = 0; d < n_dofs(); ++d)
+      ownership.owner[static_cast<std::size_t>(d)] = node_owner[d / 3];
+  } else {
+    // The full dof of every reduced unknown (its owner is its node's), and T's columns: a slave
+    // dof in column r depends on that unknown, so its node's rows are needed where r is owned.
+    std::vector<Index> full_of(static_cast<std::size_t>(n_reduced_), -1);
+    for (Index d = 0; d < condensation_.n_full(); ++d)
+      if (const Index r = condensation_.reduced_index(d); r >= 0)
+        full_of[static_cast<std::size_t>(r)] = d;
+    const fem::SparseMatrix& T = condensation_.transformation();
+    for (Index r = 0; r < n_reduced_; ++r) {
+      const int owner = node_owner[full_of[static_cast<std::size_t>(r)] / 3];
+      ownership.owner[static_cast<std::size_t>(r)] = owner;
+      if (owner != rank) continue;
+      for (fem::SparseMatrix::InnerIterator it(T, r); it; ++it)
+        if (condensation_.reduced_index(static_cast<Index>(it.row())) < 0)
+          complete[static_cast<std::size_t>(it.row() / 3)] = 1;
+    }
+  }
+  solid_.distribute(std::move(owned), complete);
+  return ownership;
+}
+
 fem::Vector InterfaceSystem::displacement(const fem::Vector& x) const {
   if (ties_.empty() && contacts_.empty()) return x;
   fem::Vector u;

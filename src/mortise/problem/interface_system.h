@@ -14,6 +14,8 @@
 // multipliers, state_converged() asks whether the active sets settled, commit/reset keep the
 // step history for cutbacks.
 #include <memory>
+#include <optional>
+#include <span>
 #include <vector>
 
 #include "mortise/contact/contact_interface.h"
@@ -53,6 +55,14 @@ class InterfaceSystem final : public solver::NonlinearProblem {
   /// The rigid-body modes of the mesh in the solver's unknowns (zero on the multipliers), with
   /// block size 3 where the unknowns are whole nodal triples: the near-null space for AMG.
   solver::NearNullSpace near_null_space() const;
+  /// Distributed assembly on several processes (SolidModel::distribute()): the process `rank`
+  /// owns the nodes with node_owner[node] == rank, and the rows of the solver's unknowns at
+  /// them. Besides its own nodes it completes the rows of the tied slave nodes whose
+  /// displacement depends on one of its nodes, so that its rows of T^T K T are complete. Returns
+  /// the owner of every unknown for the linear solver, or nullopt (nothing changed: every
+  /// process assembles the whole system) where this is not available yet: with contact
+  /// interfaces or tying interfaces solved as a saddle point.
+  std::optional<solver::RowOwnership> distribute(std::span<const int> node_owner, int rank);
   /// Displacements of all mesh nodes (3 per node) from the solver's state.
   fem::Vector displacement(const fem::Vector& x) const;
 

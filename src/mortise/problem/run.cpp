@@ -660,10 +660,12 @@ RunResult run_logged(const input::ProblemConfig& config, const RunOptions& optio
   if (restart) check_restart(*restart, restart_path, text, config, mesh, tied);
   const MeshFingerprint mesh_fingerprint = fingerprint(mesh);
   // On several processes: the mesh partition, the cells of this process's piece of the results,
-  // and, with a PETSc solver and no interfaces yet, the distributed assembly (each process
-  // computes the cells of its nodes, the PETSc matrix gets its rows from their owners).
+  // and, with a PETSc solver and no contact or saddle-point tying yet, the distributed assembly
+  // (each process computes the cells of its nodes and of the slave nodes tied to them, the
+  // PETSc matrix gets its rows from their owners).
   std::optional<mesh::MeshPartition> partition;
   std::optional<mesh::SubMesh> piece;
+  std::optional<solver::RowOwnership> row_ownership;
   bool distributed_assembly = false;
   const int rank = solver::process_rank(), n_processes = solver::process_count();
   if (n_processes > 1) {
@@ -675,12 +677,9 @@ RunResult run_logged(const input::ProblemConfig& config, const RunOptions& optio
     log::info("mesh partition (Scotch): {} parts of {} to {} cells, in {}", n_processes,
               *std::min_element(sizes.begin(), sizes.end()),
               *std::max_element(sizes.begin(), sizes.end()), seconds(partition_timer.seconds()));
-    distributed_assembly =
-        solver::uses_petsc(config.solver.linear.kind) && config.interfaces.empty();
-    if (distributed_assembly) {
-      std::vector<char> owned(static_cast<std::size_t>(mesh.n_nodes()));
-      for (std::size_t n = 0; n < owned.size(); ++n) owned[n] = partition->node_owner[n] == rank;
-      model.distribute(std::move(owned));
+    if (solver::uses_petsc(config.solver.linear.kind)) {
+      row_ownership = tied.distribute(partition->node_owner, rank);
+      distributed_assembly = row_ownership.has_value();
     }
   }
   log::info("mortise: {} | {} nodes, {} cells, {} dofs, {} blocks, {} thread(s){}",
@@ -701,7 +700,7 @@ RunResult run_logged(const input::ProblemConfig& config, const RunOptions& optio
   else if (n_processes > 1 && !distributed_assembly)
     log::info(
         "the assembly is replicated (every process assembles the whole system): the distributed "
-        "assembly does not cover mesh tying and contact interfaces yet");
+        "assembly does not cover contact interfaces and saddle-point tying yet");
   const solver::BlasInfo blas = solver::blas_info();
   log::info("linear algebra: {} ({})", blas.name, blas.path);
   if (!blas.optimised)
@@ -777,7 +776,7 @@ RunResult run_logged(const input::ProblemConfig& config, const RunOptions& optio
   solver::LinearSolver linear(config.solver.linear);
   if (linear.wants_near_null_space()) linear.set_near_null_space(tied.near_null_space());
   // Each process's rows are complete only on that process: the nodes' owners own the rows.
-  if (distributed_assembly) linear.set_row_ownership({3, partition->node_owner});
+  if (row_ownership) linear.set_row_ownership(*row_ownership);
 
   fem::Vector state = tied.initial_state();
   solver::SteppingStart start;

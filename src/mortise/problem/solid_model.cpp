@@ -90,19 +90,24 @@ SolidModel::SolidModel(const mesh::Mesh& mesh, SolidModelDescription description
 
 SolidModel::~SolidModel() = default;
 
-void SolidModel::distribute(std::vector<char> owned) {
-  MORTISE_CHECK(static_cast<Index>(owned.size()) == mesh_.n_nodes(),
-                "SolidModel::distribute: {} owner flags for {} nodes", owned.size(),
-                mesh_.n_nodes());
+void SolidModel::distribute(std::vector<char> owned, const std::vector<char>& complete) {
+  MORTISE_CHECK(
+      static_cast<Index>(owned.size()) == mesh_.n_nodes() && complete.size() == owned.size(),
+      "SolidModel::distribute: {} owner and {} complete-row flags for {} nodes", owned.size(),
+      complete.size(), mesh_.n_nodes());
+  for (std::size_t n = 0; n < owned.size(); ++n)
+    MORTISE_CHECK(!owned[n] || complete[n], "SolidModel::distribute: owned node {} is not complete",
+                  n);
+  MORTISE_CHECK(!distributed(), "SolidModel::distribute: called twice");
   owned_ = std::move(owned);
-  // Only the cells touching an owned node (the colouring stays valid for any subset of cells).
+  // Only the cells touching a node of `complete` (the colouring stays valid for any subset).
   for (std::size_t b = 0; b < description_.blocks.size(); ++b) {
     const mesh::Block& block = mesh_.blocks[description_.blocks[b].block];
     for (std::vector<Index>& colour : block_colours_[b])
       std::erase_if(colour, [&](Index c) {
         const auto nodes = block.cell(c);
         return std::none_of(nodes.begin(), nodes.end(),
-                            [&](Index n) { return owned_[static_cast<std::size_t>(n)] != 0; });
+                            [&](Index n) { return complete[static_cast<std::size_t>(n)] != 0; });
       });
   }
 }

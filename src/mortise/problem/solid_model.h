@@ -92,12 +92,14 @@ class SolidModel final : public solver::NonlinearProblem {
   const std::vector<Index>& orphan_nodes() const { return orphan_nodes_; }
 
   /// Distributed assembly on several processes (the mesh replicated on each): this process owns
-  /// the nodes with owned[node] != 0 and computes only the cells touching them (its cells and a
-  /// layer of ghost cells), so that the tangent's rows of its nodes are complete and the others
-  /// are not; the residual is summed over the processes, complete on every one. An element
-  /// failure on any process fails the assembly on all, with the same message. Collective: every
-  /// process calls assemble() alike. Loads on faces and body forces are computed whole.
-  void distribute(std::vector<char> owned);
+  /// the nodes with owned[node] != 0 and computes only the cells touching a node with
+  /// complete[node] != 0 (its own nodes and any others whose rows it needs: a layer of ghost
+  /// cells), so that the tangent's rows of those nodes are complete and the others are not;
+  /// the residual is summed over the processes (each row from its owner), complete on every
+  /// one. An element failure on any process fails the assembly on all, with the same message.
+  /// Collective: every process calls assemble() alike. Loads on faces and body forces are
+  /// computed whole. `complete` must contain `owned`.
+  void distribute(std::vector<char> owned, const std::vector<char>& complete);
   bool distributed() const { return !owned_.empty(); }
 
  private:
