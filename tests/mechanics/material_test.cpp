@@ -8,6 +8,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <cmath>
+#include <optional>
 #include <random>
 
 #include "mortise/base/error.h"
@@ -67,6 +68,37 @@ TEST(Material, RegistryDescribesEveryLaw) {
   EXPECT_FALSE(find_material_law("linear_elastic")->finite_strain());
   EXPECT_TRUE(find_material_law("neo_hooke")->barrier());
   EXPECT_FALSE(find_material_law("saint_venant_kirchhoff")->barrier());
+}
+
+// A law that declares a constant isotropic tangent returns exactly that C at every F (the solid
+// kernel's closed-form tangent relies on it); the others declare none.
+TEST(Material, ConstantIsotropicTangentIsTheTangent) {
+  std::mt19937 rng(12);
+  for (const MaterialLaw* law : material_laws()) {
+    const Material m = make(law->name(), 150.0, 0.27);
+    const std::optional<LameParameters> lame = law->constant_isotropic_tangent(m);
+    if (law->name() == "neo_hooke") {
+      EXPECT_FALSE(lame);
+    }
+    if (law->name() == "saint_venant_kirchhoff" || law->name() == "linear_elastic") {
+      ASSERT_TRUE(lame) << law->name();
+    }
+    if (!lame) continue;
+    EXPECT_EQ(lame->lambda, m.constants[0]) << law->name();
+    EXPECT_EQ(lame->mu, m.constants[1]) << law->name();
+    Mat6 expected = Mat6::Zero();
+    for (int a = 0; a < 3; ++a) {
+      for (int b = 0; b < 3; ++b) expected(a, b) = lame->lambda;
+      expected(a, a) += 2.0 * lame->mu;
+      expected(a + 3, a + 3) = lame->mu;
+    }
+    for (int trial = 0; trial < 5; ++trial) {
+      Voigt6 S;
+      Mat6 C;
+      material_response(m, random_deformation(rng, 0.3), S, &C);
+      EXPECT_EQ(C, expected) << law->name();
+    }
+  }
 }
 
 // P = F S must equal dW/dF (central differences on F).

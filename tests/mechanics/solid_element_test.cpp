@@ -1,12 +1,14 @@
 // Solid element kernel: tangent vs central finite differences for every law and cell type on
 // distorted cells, rigid-body invariance, single-element patch tests, moment balance, linear
-// elasticity f = K u, and failure modes.
+// elasticity f = K u, the closed-form tangent of constant isotropic laws against the generic one,
+// and failure modes.
 #include "mortise/mechanics/solid_element.h"
 
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
+#include <optional>
 #include <random>
 #include <vector>
 
@@ -332,6 +334,86 @@ TEST(SolidElement, InvertedAndDegenerateCells) {
   EXPECT_THROW(solid_element(CellType::quad4, default_rule(CellType::quad4),
                              material_of("neo_hooke"), X, u, f.data(), nullptr, scratch),
                Error);
+}
+
+/// The same law without its constant_isotropic_tangent: the kernel then builds the tangent by
+/// its generic path B^T C B from the C of response().
+class GenericTangentLaw final : public MaterialLaw {
+ public:
+  explicit GenericTangentLaw(const MaterialLaw& law) : law_(law) {}
+  std::string_view name() const override { return law_.name(); }
+  std::string_view description() const override { return law_.description(); }
+  std::span<const MaterialParameter> parameters() const override { return law_.parameters(); }
+  bool finite_strain() const override { return law_.finite_strain(); }
+  bool barrier() const override { return law_.barrier(); }
+  void prepare(Material& m) const override { law_.prepare(m); }
+  double reference_modulus(const Material& m) const override { return law_.reference_modulus(m); }
+  double energy(const Material& m, const Mat3& F) const override { return law_.energy(m, F); }
+  void response(const Material& m, const Mat3& F, Voigt6& S, Mat6* C) const override {
+    law_.response(m, F, S, C);
+  }
+
+ private:
+  const MaterialLaw& law_;
+};
+
+double max_abs_difference(const std::vector<double>& a, const std::vector<double>& b) {
+  double m = 0.0;
+  for (std::size_t k = 0; k < a.size(); ++k) m = std::max(m, std::abs(a[k] - b[k]));
+  return m;
+}
+
+// The closed-form tangent of laws with a constant isotropic C (SVK, linear elastic) equals the
+// generic B^T C B to round-off, on distorted cells with random displacements; the force is the
+// same computation. Also with a rule of more points than one batch of the closed form.
+TEST(SolidElement, ClosedFormTangentEqualsGenericTangent) {
+  std::mt19937 rng(31);
+  for (std::string_view model : {"linear_elastic", "saint_venant_kirchhoff"}) {
+    const Material fast = material_of(model);
+    ASSERT_TRUE(fast.law->constant_isotropic_tangent(fast)) << model;
+    const GenericTangentLaw generic_law(*fast.law);
+    Material generic = fast;
+    generic.law = &generic_law;
+    ASSERT_FALSE(generic.law->constant_isotropic_tangent(generic));
+    for (CellType type : volume_types) {
+      for (int trial = 0; trial < 4; ++trial) {
+        const std::vector<double> X = cell_nodes(type, 0.08, rng);
+        const int n = 3 * fem::n_nodes(type);
+        const std::vector<double> u =
+            trial == 0 ? std::vector<double>(n, 0.0) : random_vector(n, 0.1, rng);
+        const Evaluation a = evaluate(type, fast, X, u);
+        const Evaluation b = evaluate(type, generic, X, u);
+        ASSERT_EQ(a.status, ElementStatus::ok) << fem::name(type) << " " << model_name(model);
+        ASSERT_EQ(b.status, ElementStatus::ok);
+        EXPECT_EQ(a.f, b.f) << fem::name(type) << " " << model_name(model);
+        EXPECT_LT(max_abs_difference(a.K, b.K), 1e-12 * max_abs(b.K))
+            << fem::name(type) << " " << model_name(model) << " trial " << trial;
+        double asym = 0.0;
+        for (int i = 0; i < n; ++i)
+          for (int j = 0; j < n; ++j)
+            asym = std::max(asym, std::abs(a.K[i * n + j] - a.K[j * n + i]));
+        EXPECT_EQ(asym, 0.0) << fem::name(type) << " " << model_name(model);
+      }
+    }
+    // 64 and 125 points: more than SolidScratch::batch, so the outer products go in batches.
+    for (int order : {4, 5}) {
+      const CellType type = CellType::hex27;
+      const fem::QuadratureRule& rule = fem::tensor_gauss(fem::Shape::hexahedron, order);
+      ASSERT_GT(rule.n_points(), SolidScratch::batch);
+      const std::vector<double> X = cell_nodes(type, 0.08, rng);
+      const int n = 3 * fem::n_nodes(type);
+      const std::vector<double> u = random_vector(n, 0.1, rng);
+      std::vector<double> f_a(n), f_b(n), K_a(n * n), K_b(n * n);
+      SolidScratch scratch;
+      ASSERT_EQ(solid_element(type, rule, fast, X, u, f_a.data(), K_a.data(), scratch),
+                ElementStatus::ok);
+      ASSERT_EQ(solid_element(type, rule, generic, X, u, f_b.data(), K_b.data(), scratch),
+                ElementStatus::ok);
+      EXPECT_EQ(f_a, f_b);
+      EXPECT_LT(max_abs_difference(K_a, K_b), 1e-12 * max_abs(K_b))
+          << model_name(model) << " " << rule.n_points() << " points";
+    }
+  }
 }
 
 TEST(SolidElement, DefaultRules) {

@@ -12,6 +12,7 @@
 // Units are the caller's (moduli and stresses share one unit, e.g. Pa).
 #include <array>
 #include <initializer_list>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -40,6 +41,12 @@ struct MaterialParameter {
 };
 
 class MaterialLaw;
+
+/// The Lame parameters of Hooke's isotropic tangent C = lambda 1 (x) 1 + 2 mu I_sym.
+struct LameParameters {
+  double lambda;
+  double mu;
+};
 
 /// A law with its parameter values (in the law's parameters() order) and the constants the law
 /// derives from them once (e.g. the Lame parameters). A small value: copy it freely.
@@ -78,6 +85,15 @@ class MaterialLaw {
   virtual double energy(const Material& m, const Mat3& F) const = 0;
   /// S and, if C is non-null, C = dS/dE (6x6 Voigt, symmetric) at F.
   virtual void response(const Material& m, const Mat3& F, Voigt6& S, Mat6* C) const = 0;
+  /// If C = dS/dE is Hooke's isotropic tensor with the SAME Lame parameters at every F (St.
+  /// Venant-Kirchhoff; linear_elastic, whose C is the small-strain one), those parameters;
+  /// otherwise std::nullopt (the default). The solid kernel then builds its tangent in closed
+  /// form instead of as B^T C B and asks response() for S only, so a law that answers here must
+  /// return exactly isotropic::tangent(lambda, mu) as its C.
+  virtual std::optional<LameParameters> constant_isotropic_tangent(const Material& m) const {
+    (void)m;
+    return std::nullopt;
+  }
 };
 
 /// A material of the named law with the given parameter values (every parameter of the law

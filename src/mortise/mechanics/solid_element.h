@@ -25,6 +25,16 @@ struct SolidScratch {
   double B[18 * capacity];      ///< per node a 6x3 strain-displacement block
   double CB[18 * capacity];     ///< per node C * B * (w det J)
   double S_grad[3 * capacity];  ///< per node S * dN/dX * (w det J)
+  // Closed-form tangent of laws with a constant isotropic C (MaterialLaw::
+  // constant_isotropic_tangent): quadrature points are gathered in batches of `batch`.
+  static constexpr int batch = 27;
+  static constexpr int n_pairs = capacity * (capacity + 1) / 2;
+  double H[3 * capacity * batch];   ///< column q: h_i = F dN_i/dX of every node (3n x batch)
+  double Hw[3 * capacity * batch];  ///< the same times w det J
+  double G[3 * capacity];           ///< dN/dX by component: G[c * n + i]
+  double SG[3 * capacity];          ///< S dN/dX (w det J) by component
+  double T[6 * n_pairs];            ///< per node pair i <= j the tangent part that is a
+                                    ///< multiple of F F^T or of I (6 symmetric components)
 };
 
 /// Outcome of an element evaluation. Geometric trouble in the CURRENT configuration is a status

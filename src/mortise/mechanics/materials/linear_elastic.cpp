@@ -30,6 +30,9 @@ class LinearElastic final : public MaterialLaw {
     for (int a = 0; a < 3; ++a) S[a] += isotropic::lambda(m) * tr;
     if (C) *C = isotropic::tangent(isotropic::lambda(m), isotropic::mu(m));
   }
+  std::optional<LameParameters> constant_isotropic_tangent(const Material& m) const override {
+    return LameParameters{isotropic::lambda(m), isotropic::mu(m)};
+  }
 };
 
 }  // namespace

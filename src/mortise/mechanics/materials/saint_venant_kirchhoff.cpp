@@ -31,6 +31,9 @@ class SaintVenantKirchhoff final : public MaterialLaw {
     for (int a = 0; a < 3; ++a) S[a] += isotropic::lambda(m) * tr;
     if (C) *C = isotropic::tangent(isotropic::lambda(m), isotropic::mu(m));
   }
+  std::optional<LameParameters> constant_isotropic_tangent(const Material& m) const override {
+    return LameParameters{isotropic::lambda(m), isotropic::mu(m)};
+  }
 };
 
 }  // namespace
