@@ -101,9 +101,37 @@ void accumulate_pair_scalars(const double* G, const double* SG, bool geometric, 
   }
 }
 
+// The closed-form helpers below are kept out of line (gnu::noinline): inlined into
+// solid_element_n they made its force-only path (K null) 7-13 % slower (hex8, hex27).
+
+/// One quadrature point of the closed-form tangent: column `col` of H and Hw (h_i = F g_i), and
+/// the multiples of F F^T and I into T.
+template <int N>
+[[gnu::noinline]] void closed_form_point(const Mat3& F, const Mat3& S_tensor, double w_det,
+                                         double mu, bool small_strain, int col, SolidScratch& s) {
+  double* h = s.H + 3 * N * col;
+  double* hw = s.Hw + 3 * N * col;
+  for (int i = 0; i < N; ++i) {
+    const Eigen::Map<const Vec3> g(s.dN_dX + 3 * i);
+    const Vec3 h_i = F * g;
+    for (int c = 0; c < 3; ++c) {
+      h[3 * i + c] = h_i[c];
+      hw[3 * i + c] = w_det * h_i[c];
+      s.G[c * N + i] = g[c];
+    }
+    if (!small_strain) {
+      const Vec3 Sg = w_det * (S_tensor * g);
+      for (int c = 0; c < 3; ++c) s.SG[c * N + i] = Sg[c];
+    }
+  }
+  const Mat3 A = (w_det * mu) * (F * F.transpose());
+  accumulate_pair_scalars<N>(s.G, s.SG, !small_strain, A, s.T);
+}
+
 /// Upper triangle of K (3n x 3n, row-major) += Hw H^T over `cols` quadrature points.
 template <int N>
-void accumulate_outer_products(double* K, const double* H, const double* Hw, int cols) {
+[[gnu::noinline]] void accumulate_outer_products(double* K, const double* H, const double* Hw,
+                                                 int cols) {
   constexpr int n_dofs = 3 * N;
   using HMatrix = Eigen::Matrix<double, n_dofs, Eigen::Dynamic>;
   using KMatrix = Eigen::Matrix<double, n_dofs, n_dofs, Eigen::RowMajor>;
@@ -116,7 +144,7 @@ void accumulate_outer_products(double* K, const double* H, const double* Hw, int
 /// K from M = sum_q w h h^T (upper triangle, in K) and T: for every node pair
 /// K_ij = lambda M_ij + mu M_ij^T + T_ij, and K_ji = K_ij^T.
 template <int N>
-void combine_closed_form(double* K, const double* T, const LameParameters& lame) {
+[[gnu::noinline]] void combine_closed_form(double* K, const double* T, const LameParameters& lame) {
   constexpr int n_dofs = 3 * N;
   constexpr int n_pairs = N * (N + 1) / 2;
   constexpr int component[3][3] = {{0, 3, 5}, {3, 1, 4}, {5, 4, 2}};
@@ -197,23 +225,7 @@ ElementStatus solid_element_n(fem::CellType type, const fem::QuadratureRule& rul
     if (!K) continue;
 
     if (lame) {
-      double* h = s.H + n_dofs * batch_cols;
-      double* hw = s.Hw + n_dofs * batch_cols;
-      for (int i = 0; i < N; ++i) {
-        const Eigen::Map<const Vec3> g(s.dN_dX + 3 * i);
-        const Vec3 h_i = F_kin * g;
-        for (int c = 0; c < 3; ++c) {
-          h[3 * i + c] = h_i[c];
-          hw[3 * i + c] = w_det * h_i[c];
-          s.G[c * N + i] = g[c];
-        }
-        if (!small_strain) {
-          const Vec3 Sg = w_det * (S_tensor * g);
-          for (int c = 0; c < 3; ++c) s.SG[c * N + i] = Sg[c];
-        }
-      }
-      const Mat3 A = (w_det * lame->mu) * (F_kin * F_kin.transpose());
-      accumulate_pair_scalars<N>(s.G, s.SG, !small_strain, A, s.T);
+      closed_form_point<N>(F_kin, S_tensor, w_det, lame->mu, small_strain, batch_cols, s);
       if (++batch_cols == SolidScratch::batch) {
         accumulate_outer_products<N>(K, s.H, s.Hw, batch_cols);
         batch_cols = 0;
