@@ -2,11 +2,13 @@
 
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include <Eigen/LU>
 
 #include "mortise/base/error.h"
 #include "mortise/fem/shape_functions.h"
+#include "mortise/mechanics/isotropic_tangent.h"
 #include "mortise/mechanics/kinematics.h"
 
 namespace mortise::mechanics {
@@ -44,10 +46,16 @@ double point_geometry(fem::CellType type, const fem::QuadratureRule& rule, int q
   return rule.weights[static_cast<std::size_t>(q)] * det;
 }
 
-template <int N>
+/// f and K of an N-node cell. closed_form (K non-null, a law with a constant isotropic C of
+/// Lame parameters `lame`): the closed-form tangent of isotropic_tangent.h; otherwise the generic
+/// B^T C B (or no K). A template flag, not a run-time branch, and the closed form's pieces in
+/// their own translation unit: with them in this file GCC stopped inlining the 1D bases into this
+/// file's instance of fem::shape_gradients<double> (the one the linker kept), and the hex8
+/// force-only path got 15 % slower.
+template <int N, bool closed_form>
 ElementStatus solid_element_n(fem::CellType type, const fem::QuadratureRule& rule,
                               const Material& material, const double* X, const double* u, double* f,
-                              double* K, SolidScratch& s) {
+                              double* K, SolidScratch& s, const LameParameters& lame) {
   constexpr int n_dofs = 3 * N;
   using KMatrix = Eigen::Matrix<double, n_dofs, n_dofs, Eigen::RowMajor>;
   Eigen::Map<Eigen::Matrix<double, n_dofs, 1>> f_map(f);
@@ -59,6 +67,8 @@ ElementStatus solid_element_n(fem::CellType type, const fem::QuadratureRule& rul
   Mat6 C;
   Eigen::Map<KMatrix> K_storage(K);  // only touched when K is non-null
   if (K) K_storage.setZero();
+  int batch_cols = 0;
+  if constexpr (closed_form) isotropic_tangent_start<N>(s);
 
   for (int q = 0; q < rule.n_points(); ++q) {
     const double w_det = point_geometry(type, rule, q, N, X, s);
@@ -67,7 +77,7 @@ ElementStatus solid_element_n(fem::CellType type, const fem::QuadratureRule& rul
       status = ElementStatus::inverted;
       if (has_barrier) return status;
     }
-    material_response(material, F, S, K ? &C : nullptr);
+    material_response(material, F, S, K && !closed_form ? &C : nullptr);
     // The kinematic F of the strain operator; small strain uses the linear B (F = I).
     const Mat3 F_kin = small_strain ? Mat3::Identity() : F;
     const Mat3 S_tensor = voigt_to_tensor(S);
@@ -78,6 +88,15 @@ ElementStatus solid_element_n(fem::CellType type, const fem::QuadratureRule& rul
       f_map.template segment<3>(3 * i) += P * g;
     }
     if (!K) continue;
+
+    if constexpr (closed_form) {
+      isotropic_tangent_point<N>(F_kin, S_tensor, w_det, lame.mu, small_strain, batch_cols, s);
+      if (++batch_cols == SolidScratch::batch) {
+        isotropic_tangent_outer_products<N>(K, batch_cols, s);
+        batch_cols = 0;
+      }
+      continue;
+    }
 
     const Mat6 C_w = w_det * C;
     for (int j = 0; j < N; ++j) {
@@ -108,13 +127,28 @@ ElementStatus solid_element_n(fem::CellType type, const fem::QuadratureRule& rul
       }
     }
   }
-  if (K) {
+  if constexpr (closed_form) {
+    if (batch_cols > 0) isotropic_tangent_outer_products<N>(K, batch_cols, s);
+    isotropic_tangent_finish<N>(K, s, lame);
+  } else if (K) {
     for (int i = 0; i < N; ++i)
       for (int j = i + 1; j < N; ++j)
         K_storage.template block<3, 3>(3 * j, 3 * i) =
             K_storage.template block<3, 3>(3 * i, 3 * j).transpose();
   }
   return status;
+}
+
+template <int N>
+ElementStatus solid_element_cell(fem::CellType type, const fem::QuadratureRule& rule,
+                                 const Material& material, const double* X, const double* u,
+                                 double* f, double* K, SolidScratch& s) {
+  if (K) {
+    if (const std::optional<LameParameters> lame =
+            material.law->constant_isotropic_tangent(material))
+      return solid_element_n<N, true>(type, rule, material, X, u, f, K, s, *lame);
+  }
+  return solid_element_n<N, false>(type, rule, material, X, u, f, K, s, LameParameters{});
 }
 
 }  // namespace
@@ -127,15 +161,15 @@ ElementStatus solid_element(fem::CellType type, const fem::QuadratureRule& rule,
   MORTISE_CHECK(f != nullptr, "solid_element: the internal force output f must not be null");
   switch (type) {
     case fem::CellType::tet4:
-      return solid_element_n<4>(type, rule, material, X.data(), u.data(), f, K, scratch);
+      return solid_element_cell<4>(type, rule, material, X.data(), u.data(), f, K, scratch);
     case fem::CellType::tet10:
-      return solid_element_n<10>(type, rule, material, X.data(), u.data(), f, K, scratch);
+      return solid_element_cell<10>(type, rule, material, X.data(), u.data(), f, K, scratch);
     case fem::CellType::hex8:
-      return solid_element_n<8>(type, rule, material, X.data(), u.data(), f, K, scratch);
+      return solid_element_cell<8>(type, rule, material, X.data(), u.data(), f, K, scratch);
     case fem::CellType::hex20:
-      return solid_element_n<20>(type, rule, material, X.data(), u.data(), f, K, scratch);
+      return solid_element_cell<20>(type, rule, material, X.data(), u.data(), f, K, scratch);
     case fem::CellType::hex27:
-      return solid_element_n<27>(type, rule, material, X.data(), u.data(), f, K, scratch);
+      return solid_element_cell<27>(type, rule, material, X.data(), u.data(), f, K, scratch);
     default:
       break;
   }
