@@ -120,7 +120,7 @@ void SolidModel::assemble(double t, const fem::Vector& u, fem::Vector& R, fem::S
   std::optional<std::string> failure;
   try {
     assemble_here(t, u, R, K);
-  } catch (const Error& e) {
+  } catch (const std::exception& e) {  // also std::bad_alloc: the others must not wait
     failure = e.what();
   }
   if (const std::optional<std::string> first = solver::first_error(failure)) throw Error(*first);
