@@ -181,6 +181,7 @@ TEST_P(Processes, AgreeWithOneProcessAndPassTheChecks) {
     const nlohmann::json s = summary(out);
     EXPECT_EQ(s["status"], "ok");
     EXPECT_EQ(s["processes"], processes);
+    EXPECT_EQ(s["parallel"]["processes"], processes);
     for (const auto& check : s["checks"]) EXPECT_TRUE(check["passed"].get<bool>()) << check;
     // Every global value of every step (reactions, contact forces, active-set sizes) as on one
     // process, to 1e-10 of the largest magnitude of its quantity (all components, all steps);
@@ -281,6 +282,12 @@ TEST(ProcessesDistributedAssembly, AnElementInvertedOnOneProcessCutsBackOnAll) {
     const std::string log = text_of(out.string() + ".log");
     EXPECT_THAT(log, ::testing::HasSubstr("distributed assembly"));
     const nlohmann::json s = summary(out);
+    EXPECT_EQ(s["parallel"]["assembly"], "distributed");
+    EXPECT_EQ(s["parallel"]["linear_solve"], "distributed");
+    ASSERT_EQ(s["parallel"]["cells_per_process"].size(), static_cast<std::size_t>(processes));
+    Index cells = 0;
+    for (const auto& c : s["parallel"]["cells_per_process"]) cells += c.get<Index>();
+    EXPECT_EQ(cells, 80);  // the cantilever's 20 x 2 x 2
     ASSERT_EQ(s["cutbacks"].size(), reference["cutbacks"].size());
     EXPECT_EQ(s["cutbacks"][0]["reason"], reference["cutbacks"][0]["reason"]);
     ASSERT_EQ(s["steps"].size(), reference["steps"].size());

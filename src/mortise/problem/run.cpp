@@ -701,6 +701,18 @@ RunResult run_logged(const input::ProblemConfig& config, const RunOptions& optio
     log::info(
         "the assembly is replicated (every process assembles the whole system): the distributed "
         "assembly does not cover contact interfaces and saddle-point tying yet");
+  // How the run is shared among processes (summary.json "parallel").
+  nlohmann::json parallel_json = {
+      {"processes", n_processes},
+      {"assembly", distributed_assembly ? "distributed" : "replicated"},
+      {"linear_solve", n_processes > 1 && solver::uses_petsc(config.solver.linear.kind)
+                           ? "distributed"
+                           : "replicated"}};
+  if (partition) {
+    std::vector<Index> cells(static_cast<std::size_t>(n_processes), 0);
+    for (int p : partition->cell_part) ++cells[static_cast<std::size_t>(p)];
+    parallel_json["cells_per_process"] = cells;
+  }
   const solver::BlasInfo blas = solver::blas_info();
   log::info("linear algebra: {} ({})", blas.name, blas.path);
   if (!blas.optimised)
@@ -719,6 +731,7 @@ RunResult run_logged(const input::ProblemConfig& config, const RunOptions& optio
       {"mesh", {{"nodes", mesh.n_nodes()}, {"cells", mesh.n_cells()}, {"dofs", model.n_dofs()}}},
       {"threads", omp_get_max_threads()},
       {"processes", solver::process_count()},
+      {"parallel", parallel_json},
       {"blas", {{"name", blas.name}, {"path", blas.path}, {"optimised", blas.optimised}}},
       {"steps", nlohmann::json::array()},
       {"cutbacks", nlohmann::json::array()},

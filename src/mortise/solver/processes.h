@@ -4,10 +4,11 @@
 // active sets, cutbacks) itself, identically. The mesh is partitioned (Scotch, one part per
 // process); each process writes the VTU piece of its cells and process 0 the shared files.
 // With a PETSc linear solver (mumps, gamg, hypre) the system is solved distributed, each
-// process owning the rows of its nodes; for a model without interfaces the assembly is
-// distributed too (each process computes the cells touching its nodes, and only its rows of the
-// tangent are complete there; the residual is summed over the processes). With interfaces
-// (tying, contact) every process assembles the whole system. The SuiteSparse solvers solve it
+// process owning the rows of its nodes; for a model without contact (and with tying, if
+// condensed) the assembly is distributed too (each process computes the cells touching its
+// nodes and the slave nodes tied to them, and only its rows of the tangent are complete there;
+// the residual is summed over the processes). With contact or saddle-point tying every process
+// assembles the whole system. The SuiteSparse solvers solve it
 // on every process alike. Memory does not shrink with N yet: every process holds the mesh and
 // the whole (replicated) vectors and matrix pattern.
 //
