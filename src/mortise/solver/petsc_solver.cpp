@@ -8,8 +8,6 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
-#include <tuple>
-#include <utility>
 #include <vector>
 
 #include "mortise/base/log.h"
@@ -227,23 +225,18 @@ struct PetscSolver::Impl {
     const auto nnz = static_cast<std::size_t>(local_row_ptr.back());
     local_cols.assign(nnz, 0);
     csr_to_csc.assign(nnz, 0);
+    // The columns visited in PETSc's order, so that each row's entries come out sorted.
+    std::vector<PetscInt> column_of(static_cast<std::size_t>(n));
+    for (PetscInt j = 0; j < n; ++j) column_of[petsc_row[static_cast<std::size_t>(j)]] = j;
     std::vector<PetscInt> next(local_row_ptr.begin(), local_row_ptr.end() - 1);
-    for (PetscInt j = 0; j < n; ++j)
+    for (PetscInt jp = 0; jp < n; ++jp) {
+      const PetscInt j = column_of[static_cast<std::size_t>(jp)];
       for (int p = outer[j]; p < outer[j + 1]; ++p)
         if (const PetscInt i = local[inner[p]]; i >= 0) {
           const PetscInt k = next[i]++;
-          local_cols[k] = petsc_row[static_cast<std::size_t>(j)];
+          local_cols[k] = jp;
           csr_to_csc[k] = p;
         }
-    // Renumbered columns are no longer in order: sort each row (with its map entries).
-    std::vector<std::pair<PetscInt, int>> row;
-    for (PetscInt i = 0; i < n_local; ++i) {
-      const PetscInt first = local_row_ptr[i], last = local_row_ptr[i + 1];
-      row.clear();
-      for (PetscInt k = first; k < last; ++k) row.emplace_back(local_cols[k], csr_to_csc[k]);
-      std::sort(row.begin(), row.end());
-      for (PetscInt k = first; k < last; ++k)
-        std::tie(local_cols[k], csr_to_csc[k]) = row[k - first];
     }
     local_values.resize(nnz);
     for (std::size_t k = 0; k < nnz; ++k) local_values[k] = M.valuePtr()[csr_to_csc[k]];
