@@ -114,15 +114,17 @@ def main():
                         (case / extra.name).symlink_to(extra)
             row = {"example": str(path.relative_to(ROOT / "examples")),
                    "linear": linear or (doc.get("solver") or {}).get("linear", "auto")}
-            code, seconds = run(args.binary, input_path, case / "np1", 1)
-            row["np1"] = f"{seconds:.1f} s" if code == 0 else f"exit {code}"
-            ok = code == 0
-            reference = globals_table(case / "np1") if ok else None
+            code1, seconds = run(args.binary, input_path, case / "np1", 1)
+            row["np1"] = f"{seconds:.1f} s" if code1 == 0 else f"exit {code1}"
+            ok = True
+            reference = globals_table(case / "np1") if code1 == 0 else None
             for n in counts:
                 code, seconds = run(args.binary, input_path, case / f"np{n}", n)
-                if code != 0:
-                    row[f"np{n}"] = f"exit {code}"
-                    ok = False
+                if code != 0 or code1 != 0:
+                    # An example that fails on purpose (meshtying_patch_no_modification: the
+                    # singular system without the crosspoint modification) must fail alike.
+                    row[f"np{n}"] = f"exit {code}" + (" (as np1)" if code == code1 else "")
+                    ok = ok and code == code1
                     continue
                 with open(case / f"np{n}" / "summary.json") as f:
                     s = json.load(f)

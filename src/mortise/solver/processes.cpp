@@ -1,5 +1,6 @@
 #include "mortise/solver/processes.h"
 
+#include <cstdint>
 #include <cstdlib>
 
 #include "mortise/base/error.h"
@@ -111,7 +112,7 @@ bool any_process(bool flag) {
 }
 
 void broadcast(std::vector<int>& values) {
-  if (count <= 1) return;
+  if (count <= 1 || values.size() > static_cast<std::size_t>(INT32_MAX)) return;
 #if MORTISE_HAVE_PETSC
   long long size = static_cast<long long>(values.size());
   petsc::check(MPI_Bcast(&size, 1, MPI_LONG_LONG, 0, PETSC_COMM_WORLD), "MPI_Bcast");
