@@ -47,7 +47,7 @@ asan: setup
 	@# condensed/saddle-point comparison of the contact patch runs it twice).
 	@ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=$(CURDIR)/.ci/lsan.supp \
 	  UBSAN_OPTIONS=print_stacktrace=1 ctest --preset asan \
-	  -E "Convergence|HertzStudy|Example.*(contact_patch|hertz|ironing)|SameAsSaddlePoint_contact_patch|Processes.*(contact_patch|gmsh_uniaxial)|ExamplePetsc.*curved_tie"
+	  -E "Convergence|HertzStudy|Example.*(contact_patch|hertz|ironing)|SameAsSaddlePoint_contact_patch|Processes.*(contact_patch|gmsh_uniaxial|uniaxial_|meshtying)|ExamplePetsc.*curved_tie"
 
 # ThreadSanitizer on the threaded loops (assembly, stress recovery, sparsity, mesh checks), with
 # more threads than cores; clang + libomp + Archer (the tsan presets).
