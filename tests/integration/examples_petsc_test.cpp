@@ -5,17 +5,9 @@
 #include <string>
 #include <tuple>
 
+#include "../support/asan_mpi_options.h"
 #include "mortise/solver/linear_solver.h"
 #include "run_example.h"
-
-#if defined(__SANITIZE_ADDRESS__)
-// Open MPI's libraries have no frame pointers: LeakSanitizer's fast unwinder then loses the
-// stacks of their never-freed start-up allocations, and no suppression (.ci/lsan.supp) can
-// name them. The slow unwinder keeps them (and costs time at every allocation: only here).
-extern "C" const char* __asan_default_options() {
-  return "fast_unwind_on_malloc=0";
-}
-#endif
 
 namespace mortise {
 namespace {

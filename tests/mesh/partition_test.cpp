@@ -68,6 +68,7 @@ TEST(MeshPartition, NodeOwnersAndCellsOfEachPart) {
   const MeshPartition p = make_partition(mesh, {1, 0}, 2);
   EXPECT_EQ(p.cells_of(0), std::vector<Index>{1});
   EXPECT_EQ(p.cells_of(1), std::vector<Index>{0});
+  EXPECT_EQ(p.cell_counts(), (std::vector<Index>{1, 1}));
   // Nodes of the shared face belong to the lower part (0, the part of cell 1).
   for (Index n = 0; n < mesh.n_nodes(); ++n) {
     const double x = mesh.node(n).x();

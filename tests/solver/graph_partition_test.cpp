@@ -7,14 +7,8 @@
 
 #include <algorithm>
 
+#include "../support/asan_mpi_options.h"
 #include "mortise/base/error.h"
-
-#if defined(__SANITIZE_ADDRESS__)
-// Open MPI's libraries have no frame pointers (petsc_solver_test.cpp says why this is needed).
-extern "C" const char* __asan_default_options() {
-  return "fast_unwind_on_malloc=0";
-}
-#endif
 
 namespace mortise::solver {
 namespace {

@@ -10,19 +10,11 @@
 #include <cmath>
 #include <random>
 
+#include "../support/asan_mpi_options.h"
 #include "../support/grid_matrix.h"
 #include "mortise/base/error.h"
 #include "mortise/base/log.h"
 #include "mortise/solver/linear_solver.h"
-
-#if defined(__SANITIZE_ADDRESS__)
-// Open MPI's libraries have no frame pointers: LeakSanitizer's fast unwinder then loses the
-// stacks of their never-freed start-up allocations, and no suppression (.ci/lsan.supp) can
-// name them. The slow unwinder keeps them.
-extern "C" const char* __asan_default_options() {
-  return "fast_unwind_on_malloc=0";
-}
-#endif
 
 namespace mortise::solver {
 namespace {

@@ -51,6 +51,12 @@ std::vector<Index> MeshPartition::cells_of(int part) const {
   return cells;
 }
 
+std::vector<Index> MeshPartition::cell_counts() const {
+  std::vector<Index> count(static_cast<std::size_t>(n_parts), 0);
+  for (int p : cell_part) ++count[static_cast<std::size_t>(p)];
+  return count;
+}
+
 MeshPartition make_partition(const Mesh& mesh, std::vector<int> cell_part, int n_parts) {
   const Index n_cells = mesh.n_cells();
   MORTISE_CHECK(n_parts >= 1, "mesh partition: {} parts", n_parts);

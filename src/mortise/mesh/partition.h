@@ -28,6 +28,8 @@ struct MeshPartition {
 
   /// Global numbers of the cells of part p, ascending.
   std::vector<Index> cells_of(int part) const;
+  /// The number of cells of every part.
+  std::vector<Index> cell_counts() const;
 };
 
 /// Checks `cell_part` (one entry per cell, in 0 .. n_parts - 1) and derives the node owners.

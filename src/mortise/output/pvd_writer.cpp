@@ -58,31 +58,39 @@ std::vector<PvdEntry> read_pvd(const std::filesystem::path& pvd_path) {
   return entries;
 }
 
-bool is_series_file(std::string_view filename, std::string_view base) {
-  constexpr std::string_view tmp = ".tmp";
-  if (filename.size() > tmp.size() && filename.substr(filename.size() - tmp.size()) == tmp)
-    filename.remove_suffix(tmp.size());
-  if (filename.substr(0, base.size()) != base) return false;
-  std::string_view rest = filename.substr(base.size());
-  if (rest == ".pvd") return true;
+namespace {
+/// "<base>_<step>" of a dataset or piece file of the series (<base>_<step>.vtu, .pvtu,
+/// <base>_<step>_p<k>.vtu, each also with ".tmp"), or nullopt for any other name (the .pvd too).
+std::optional<std::string_view> series_stem(std::string_view filename, std::string_view base) {
   const auto strip = [&](std::string_view suffix) {
-    if (rest.size() < suffix.size() || rest.substr(rest.size() - suffix.size()) != suffix)
+    if (filename.size() < suffix.size() ||
+        filename.substr(filename.size() - suffix.size()) != suffix)
       return false;
-    rest.remove_suffix(suffix.size());
+    filename.remove_suffix(suffix.size());
     return true;
   };
   const auto digits = [](std::string_view d) {
     return !d.empty() &&
            std::all_of(d.begin(), d.end(), [](char c) { return c >= '0' && c <= '9'; });
   };
+  strip(".tmp");
   const bool pvtu = strip(".pvtu");
-  if (!pvtu && !strip(".vtu")) return false;
+  if (!pvtu && !strip(".vtu")) return std::nullopt;
+  if (filename.substr(0, base.size()) != base) return std::nullopt;
   if (!pvtu) {  // a piece: "_<step>_p<k>"
-    const std::size_t p = rest.rfind("_p");
-    if (p != std::string_view::npos && p > 0 && digits(rest.substr(p + 2)))
-      rest = rest.substr(0, p);
+    const std::size_t p = filename.rfind("_p");
+    if (p != std::string_view::npos && p > base.size() && digits(filename.substr(p + 2)))
+      filename = filename.substr(0, p);
   }
-  return rest.size() >= 7 && rest.front() == '_' && digits(rest.substr(1));
+  const std::string_view step = filename.substr(base.size());
+  if (step.size() < 7 || step.front() != '_' || !digits(step.substr(1))) return std::nullopt;
+  return filename;
+}
+}  // namespace
+
+bool is_series_file(std::string_view filename, std::string_view base) {
+  const std::string pvd = std::string(base) + ".pvd";
+  return filename == pvd || filename == pvd + ".tmp" || series_stem(filename, base).has_value();
 }
 
 namespace {
@@ -124,23 +132,16 @@ std::vector<PvdEntry> kept_entries(const std::filesystem::path& directory, const
   if (fs::exists(pvd, ec))
     for (const PvdEntry& e : read_pvd(pvd))
       if (e.time <= up_to_time) kept.push_back(e);
-  const auto stem = [](std::string_view name) {  // "<base>_<step>" of a dataset or piece
-    for (std::string_view suffix : {".tmp", ".pvtu", ".vtu"})
-      if (name.size() > suffix.size() && name.substr(name.size() - suffix.size()) == suffix)
-        name.remove_suffix(suffix.size());
-    const std::size_t p = name.rfind("_p");
-    const std::size_t step = name.rfind('_', p == std::string_view::npos ? p : p - 1);
-    return p != std::string_view::npos && step != std::string_view::npos && p > step + 6
-               ? name.substr(0, p)
-               : name;
-  };
   for (const fs::directory_entry& entry : fs::directory_iterator(directory)) {
     const std::string name = entry.path().filename().string();
     if (!entry.is_regular_file(ec) || !is_series_file(name, base) || name == base + ".pvd")
       continue;
-    if (std::none_of(kept.begin(), kept.end(), [&](const PvdEntry& e) {
-          return e.file == name || stem(e.file) == stem(name);
-        }))
+    // A dataset of a kept step, or a piece of one, stays; a temporary of an interrupted write
+    // does not.
+    const std::optional<std::string_view> stem = series_stem(name, base);
+    if (name.ends_with(".tmp") || !stem ||
+        std::none_of(kept.begin(), kept.end(),
+                     [&](const PvdEntry& e) { return series_stem(e.file, base) == stem; }))
       fs::remove(entry.path(), ec);
   }
   return kept;

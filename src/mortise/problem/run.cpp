@@ -458,18 +458,15 @@ mesh::MeshPartition partition_mesh(const mesh::Mesh& mesh, int n_parts) {
   if (n_parts > 1 && n_cells < n_parts)  // PT-Scotch is not asked to split what cannot be split
     parts.assign(static_cast<std::size_t>(n_cells), 0);
   else {
-    std::optional<Error> failure;  // process 0's, given to all before they wait for its parts
+    std::optional<std::string> failure;  // process 0's, given to all before they wait for it
     if (solver::process_rank() == 0) try {
         mesh::CellGraph cells = mesh::cell_dual_graph(mesh);
         solver::Graph graph{std::move(cells.offsets), std::move(cells.adjacency)};
         parts = solver::partition_graph(graph, n_parts);
       } catch (const Error& e) {
-        failure = e;
+        failure = e.what();
       }
-    if (solver::any_process(failure.has_value())) {
-      if (failure) throw *failure;
-      fail("partitioning the mesh failed on process 0 (it reports why)");
-    }
+    if (const std::optional<std::string> first = solver::first_error(failure)) fail("{}", *first);
   }
   solver::broadcast(parts);
   return mesh::make_partition(mesh, std::move(parts), n_parts);
@@ -672,8 +669,7 @@ RunResult run_logged(const input::ProblemConfig& config, const RunOptions& optio
     Timer partition_timer;
     partition = partition_mesh(mesh, n_processes);
     piece = mesh::extract_cells(mesh, partition->cells_of(rank));
-    std::vector<Index> sizes(static_cast<std::size_t>(n_processes), 0);
-    for (int p : partition->cell_part) ++sizes[static_cast<std::size_t>(p)];
+    const std::vector<Index> sizes = partition->cell_counts();
     log::info("mesh partition (Scotch): {} parts of {} to {} cells, in {}", n_processes,
               *std::min_element(sizes.begin(), sizes.end()),
               *std::max_element(sizes.begin(), sizes.end()), seconds(partition_timer.seconds()));
@@ -708,11 +704,7 @@ RunResult run_logged(const input::ProblemConfig& config, const RunOptions& optio
       {"linear_solve", n_processes > 1 && solver::uses_petsc(config.solver.linear.kind)
                            ? "distributed"
                            : "replicated"}};
-  if (partition) {
-    std::vector<Index> cells(static_cast<std::size_t>(n_processes), 0);
-    for (int p : partition->cell_part) ++cells[static_cast<std::size_t>(p)];
-    parallel_json["cells_per_process"] = cells;
-  }
+  if (partition) parallel_json["cells_per_process"] = partition->cell_counts();
   const solver::BlasInfo blas = solver::blas_info();
   log::info("linear algebra: {} ({})", blas.name, blas.path);
   if (!blas.optimised)

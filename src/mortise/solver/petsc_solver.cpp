@@ -52,8 +52,8 @@ struct PetscSolver::Impl {
   bool distributed = false;
   PetscInt row_begin = 0, row_end = 0;
   RowOwnership ownership;  ///< as given (empty: equal contiguous ranges)
-  /// Several processes: PETSc's number of every row, and this process's rows (in PETSc order:
-  /// petsc_row[owned_rows[i]] == row_begin + i).
+  /// PETSc's number of every row, and this process's rows (in PETSc order: petsc_row[
+  /// owned_rows[i]] == row_begin + i); on one process of a copied matrix, every row in order.
   std::vector<PetscInt> petsc_row;
   std::vector<Index> owned_rows;
   std::vector<PetscInt> local_row_ptr, local_cols;
@@ -79,40 +79,11 @@ struct PetscSolver::Impl {
   bool iterative() const { return is_iterative(settings.kind); }
   MPI_Comm communicator() const { return distributed ? PETSC_COMM_WORLD : PETSC_COMM_SELF; }
 
-  /// Rows [begin, end) of M in compressed rows (local_row_ptr, local_cols with global column
-  /// indices, local_values; csr_to_csc maps each entry to its position in M's column storage).
-  /// The column storage is transposed: count the rows, then place each entry, so the columns of
-  /// a row come out sorted, as PETSc stores them.
-  void extract_rows(const fem::SparseMatrix& M, PetscInt begin, PetscInt end) {
-    const auto n = static_cast<PetscInt>(M.cols());
-    const int* outer = M.outerIndexPtr();
-    const int* inner = M.innerIndexPtr();
-    row_begin = begin;
-    row_end = end;
-    local_row_ptr.assign(static_cast<std::size_t>(end - begin) + 1, 0);
-    for (PetscInt j = 0; j < n; ++j)
-      for (int p = outer[j]; p < outer[j + 1]; ++p)
-        if (inner[p] >= begin && inner[p] < end) ++local_row_ptr[inner[p] - begin + 1];
-    for (PetscInt i = 0; i < end - begin; ++i) local_row_ptr[i + 1] += local_row_ptr[i];
-    const auto nnz = static_cast<std::size_t>(local_row_ptr.back());
-    local_cols.assign(nnz, 0);
-    csr_to_csc.assign(nnz, 0);
-    std::vector<PetscInt> next(local_row_ptr.begin(), local_row_ptr.end() - 1);
-    for (PetscInt j = 0; j < n; ++j)
-      for (int p = outer[j]; p < outer[j + 1]; ++p)
-        if (inner[p] >= begin && inner[p] < end) {
-          const PetscInt k = next[inner[p] - begin]++;
-          local_cols[k] = j;
-          csr_to_csc[k] = p;
-        }
-    local_values.resize(nnz);
-    for (std::size_t k = 0; k < nnz; ++k) local_values[k] = M.valuePtr()[csr_to_csc[k]];
-  }
-
   /// A new PETSc matrix for A's pattern (compressed rows, the same entries).
   void build_matrix(const fem::SparseMatrix& M) {
     const auto n = static_cast<PetscInt>(M.rows());
-    extract_rows(M, 0, n);
+    number_rows(n, 1);  // one process: every row, in its own order
+    extract_owned_rows(M);
     destroy_matrix();
     check(MatCreate(PETSC_COMM_SELF, &A), "MatCreate");
     check(MatSetSizes(A, n, n, n, n), "MatSetSizes");
@@ -207,8 +178,9 @@ struct PetscSolver::Impl {
     row_end = start[rank + 1];
   }
 
-  /// This process's rows of M (number_rows()) in compressed rows with PETSc's column numbers,
-  /// sorted in each row as PETSc stores them.
+  /// This process's rows of M (number_rows()) in compressed rows (local_row_ptr, local_cols with
+  /// PETSc's column numbers, local_values; csr_to_csc maps each entry to its position in M's
+  /// column storage), sorted in each row as PETSc stores them.
   void extract_owned_rows(const fem::SparseMatrix& M) {
     const auto n = static_cast<PetscInt>(M.cols());
     const int* outer = M.outerIndexPtr();
