@@ -1,8 +1,13 @@
 #pragma once
 // Shared by the libFuzzer targets (docs/reliability.md, "Coverage-guided fuzzing"): the bytes of
 // an input as a file for readers that need a path, and the rule that a clean Mortise error is a
-// pass while anything else (another exception, a crash, a leak, undefined behaviour) fails.
+// pass while anything else (another exception, a crash, a leak, a file left open, undefined
+// behaviour) fails.
+#include <fcntl.h>
 #include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
 
 #include <cstddef>
 #include <cstdint>
@@ -40,13 +45,28 @@ class ScratchFile {
   std::filesystem::path path_;
 };
 
+/// The lowest free file descriptor (POSIX gives it to the next open).
+inline int lowest_free_descriptor() {
+  const int fd = ::open("/dev/null", O_RDONLY | O_CLOEXEC);
+  if (fd < 0) std::abort();
+  ::close(fd);
+  return fd;
+}
+
 /// Runs `read`; mortise::Error (and so InputError, OutputError) is the documented way to refuse
-/// an input. Every other exception escapes, and libFuzzer reports it as a crash.
+/// an input. Every other exception escapes, and libFuzzer reports it as a crash. A reader that
+/// leaves a file open (libexodus did on files it refuses, and a long session then ran out of
+/// descriptors) aborts at once, on the input that did it.
 template <typename F>
 void expect_clean(F&& read) {
+  const int free_before = lowest_free_descriptor();
   try {
     read();
   } catch (const mortise::Error&) {
+  }
+  if (lowest_free_descriptor() != free_before) {
+    std::fprintf(stderr, "mortise fuzz: the reader left a file descriptor open\n");
+    std::abort();
   }
 }
 

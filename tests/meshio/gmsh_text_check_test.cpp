@@ -7,6 +7,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -174,6 +175,24 @@ TEST(GmshTextCheck, ReadGmshReportsInsteadOfCrashing) {
   }
   std::ofstream(dir / "good.msh") << cube_41;
   EXPECT_EQ(read_gmsh(dir / "good.msh").n_cells(), 24);
+}
+
+// libgmsh gives up on an element type it does not know and leaves the file open: a descriptor
+// lost per file (tests/data/fuzz_regressions/msh22_unknown_element_type.msh). The check names
+// the element; a file libgmsh still refuses leaves nothing open (meshio/descriptor_guard.h).
+TEST(GmshTextCheck, UnknownElementTypeIsRefusedWithoutLeavingTheFileOpen) {
+  EXPECT_THAT(message_of(replace_line(cube_22, "2 2 2 2 1 1 2 9", "2 202 2 2 1 1 2 9")),
+              HasSubstr("m.msh:31: element 2: element type 202 is not a Gmsh type Mortise knows"));
+  const fs::path regression = data_dir / "fuzz_regressions" / "msh22_unknown_element_type.msh";
+  const auto lowest_free = [] {  // the lowest free descriptor, which the next open gets
+    std::FILE* f = std::fopen("/dev/null", "r");
+    const int fd = fileno(f);
+    std::fclose(f);
+    return fd;
+  };
+  const int before = lowest_free();
+  for (int i = 0; i < 3; ++i) EXPECT_THROW(read_gmsh(regression), InputError);
+  EXPECT_EQ(lowest_free(), before);
 }
 
 // Every input that once crashed or stalled a reader is refused with an Error.

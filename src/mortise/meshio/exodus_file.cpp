@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "mortise/base/error.h"
+#include "mortise/meshio/exodus_layout_check.h"
 #include "mortise/meshio/netcdf_header_check.h"
 
 namespace mortise::meshio {
@@ -40,12 +41,18 @@ ExodusFile::ExodusFile(const std::filesystem::path& path, Mode mode) : file_(pat
       MORTISE_CHECK(in, "Exodus: cannot read '{}'", file_);
       check_netcdf_header(head, size, file_);
     }
+    // ...and libexodus trusts the layout (buffers sized by convention, not by the variable).
+    check_exodus_layout(path, file_);
     io_word_size = 0;  // take the file's
     float version = 0;
     id_ = ex_open(file_.c_str(), mode == Mode::read ? EX_READ : EX_WRITE, &compute_word_size,
                   &io_word_size, &version);
     MORTISE_CHECK(id_ >= 0, "Exodus: cannot open '{}' as an Exodus II file ({})", file_,
                   library_message());
+    // libexodus 6.02 takes the API integer width from the file's int64_status attribute too: a
+    // file saying "64-bit API" made it write 8-byte integers into Mortise's int buffers. Mortise
+    // reads through the 32-bit API, whatever the file stores.
+    ex_set_int64_status(id_, 0);
   }
 }
 

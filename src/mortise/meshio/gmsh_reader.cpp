@@ -16,6 +16,7 @@
 #include "mortise/fem/node_ordering.h"
 #include "mortise/fem/reference_cell.h"
 #include "mortise/mesh/topology.h"
+#include "mortise/meshio/descriptor_guard.h"
 #include "mortise/meshio/gmsh_text_check.h"
 #include "mortise/meshio/thread_count_guard.h"
 
@@ -465,7 +466,10 @@ mesh::Mesh read_gmsh(const std::filesystem::path& path, const GmshOptions& optio
   std::lock_guard lock(gmsh_mutex());
   GmshStateGuard restore_on_exit;
   gmsh_call("clearing the model", [] { gmsh::clear(); });
-  gmsh_call(fmt::format("opening '{}'", file), [&] { gmsh::open(file); });
+  {
+    const DescriptorGuard close_left_open(path);  // libgmsh leaves damaged files open
+    gmsh_call(fmt::format("opening '{}'", file), [&] { gmsh::open(file); });
+  }
   if (geo) {
     gmsh_call(fmt::format("meshing '{}'", file), [&] {
       if (options.element_order > 0)

@@ -368,14 +368,28 @@ class Checker {
       fail_at(at, "element {} is defined twice (first at line {})", tag, it->second + 1);
   }
 
+  /// The type `type` of `what` (an element, a block): libgmsh gives up on a type it does not
+  /// know and leaves the file open (a descriptor lost per file), so an unknown type is refused.
+  /// `what` makes the name (called only on failure: no formatting per element).
+  template <typename What>
+  ElementType known_type(long long type, std::size_t at, What&& what) const {
+    const std::optional<ElementType> info = element_type(type);
+    if (!info)
+      fail_at(at,
+              "{}: element type {} is not a Gmsh type Mortise knows (GmshDefines.h types 1 to 31, "
+              "36, 37, 92 and 93)",
+              what(), type);
+    return *info;
+  }
+
   /// Checks an element's node tags t[first..] against $Nodes and the type's node count.
   void check_element_nodes(const Tokens& t, std::size_t first, long long tag, long long type,
                            std::size_t at) const {
     const std::size_t given = t.size() - first;
-    const std::optional<ElementType> info = element_type(type);
-    if (info && given != static_cast<std::size_t>(info->nodes))
+    const ElementType info = known_type(type, at, [&] { return fmt::format("element {}", tag); });
+    if (given != static_cast<std::size_t>(info.nodes))
       fail_at(at, "element {}: {} node tag(s) given, a {} (Gmsh type {}) has {}", tag, given,
-              info->name, type, info->nodes);
+              info.name, type, info.nodes);
     if (given == 0) fail_at(at, "element {}: no node tags", tag);
     for (std::size_t k = first; k < t.size(); ++k) {
       long long node = 0;
@@ -404,24 +418,19 @@ class Checker {
       const long long entity = integer(t[1], at, "element block entity tag");
       require_entity(dim, entity, at, "element");
       const long long type = integer(t[2], at, "element type");
-      const std::optional<ElementType> info = element_type(type);
-      if (info && info->dim != dim)
+      const ElementType info = known_type(type, at, [&] {
+        return fmt::format("element block of {} entity {}", dim_word(dim), entity);
+      });
+      if (info.dim != dim)
         fail_at(at, "element block of {} entity {} holds {} elements (dimension {})", dim_word(dim),
-                entity, info->name, info->dim);
+                entity, info.name, info.dim);
       const long long n = at_least(t[3], 0, at, "elements in the block");
-      std::size_t width = 0;  // node tags per element of an unknown type: the block's first
       for (long long i = 0; i < n; ++i) {
         t = section_line(start, "$Elements", at);
         const long long tag = at_least(t[0], 1, at, "element tag");
         if (tag < min_tag || tag > max_tag)
           fail_at(at, "element {} is outside the range {}..{} that $Elements declares at line {}",
                   tag, min_tag, max_tag, header + 1);
-        if (!info) {
-          if (i == 0) width = t.size();
-          if (t.size() != width)
-            fail_at(at, "element {}: {} node tag(s), the block's first element has {}", tag,
-                    t.size() - 1, width - 1);
-        }
         check_element_nodes(t, 1, tag, type, at);
         add_element(tag, at);
       }
