@@ -34,6 +34,7 @@ TEST(DescriptorGuard, ClosesWhatWasLeftOpenInsideItsScope) {
   EXPECT_EQ(DescriptorGuard::open_on(path), std::vector<int>{kept});
   EXPECT_EQ(::fcntl(leaked, F_GETFD), -1);  // closed
   EXPECT_NE(::fcntl(kept, F_GETFD), -1);    // still open
+  std::fclose(lost);  // frees the stream (its descriptor is gone: EBADF), as LeakSanitizer wants
   ::close(kept);
   EXPECT_TRUE(DescriptorGuard::open_on(path).empty());
   EXPECT_TRUE(DescriptorGuard::open_on(fixtures::temp_dir() / "absent.msh").empty());
