@@ -49,14 +49,15 @@ asan: setup
 	  UBSAN_OPTIONS=print_stacktrace=1 ctest --preset asan \
 	  -E "Convergence|HertzStudy|Example.*(contact_patch|hertz|ironing)|SameAsSaddlePoint_contact_patch|Processes.*(contact_patch|gmsh_uniaxial|uniaxial_|meshtying)|ExamplePetsc.*curved_tie"
 
-# ThreadSanitizer on the threaded loops (assembly, stress recovery, sparsity, mesh checks), with
-# more threads than cores; clang + libomp + Archer (the tsan presets).
+# ThreadSanitizer on the threaded loops (assembly, stress recovery, sparsity, mesh checks, the
+# tie condensation T^T K T), with more threads than cores; clang + libomp + Archer (the tsan
+# presets).
 TSAN_TESTS := tsan_canary problem_solid_model_test problem_stress_strain_test fem_sparsity_test mesh_validate_test \
-  contact_contact_geometry_test solver_petsc_solver_test
+  contact_contact_geometry_test solver_petsc_solver_test solver_tie_condensation_test
 tsan: setup
 	@cmake --preset tsan >/dev/null
 	@cmake --build --preset tsan -j $(JOBS) --target $(TSAN_TESTS)
-	@ctest --preset tsan -R "ThreadSanitizer|SolidModel|Recovery|Sparsity|Validate|ContactGeometryThreads|PetscUnavailable"
+	@ctest --preset tsan -R "ThreadSanitizer|SolidModel|Recovery|Sparsity|Validate|ContactGeometryThreads|PetscUnavailable|TieCondensation"
 
 # libFuzzer targets of the readers (docs/reliability.md, "Coverage-guided fuzzing"): FUZZ_TIME
 # seconds per target; fails on a crash, a leak, undefined behaviour or an input that takes over 20 s.

@@ -5,6 +5,10 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
 #include <random>
 
 #include "mortise/base/error.h"
@@ -67,6 +71,49 @@ TEST(TieCondensation, PlannedCongruenceEqualsTheSparseProduct) {
   const fem::Vector R = fem::Vector::LinSpaced(18, 0.5, 3.0);
   c.reduce(R, R_r);
   EXPECT_LT((R_r - fem::SparseMatrix(T.transpose()) * R).norm(), 1e-14);
+}
+
+// A long chain with every third node tied to its neighbours: enough columns for every thread.
+TEST(TieCondensation, ThreadedReductionIsTheSameOnAnyThreadCount) {
+  const Index n_nodes = 3000;
+  const fem::SparseMatrix K = chain_matrix(n_nodes);
+  std::vector<TieTerm> terms;
+  for (Index node = 1; node + 1 < n_nodes; node += 3)
+    for (int c = 0; c < 3; ++c) {
+      terms.push_back({3 * node + c, 3 * (node - 1) + c, 0.3});
+      terms.push_back({3 * node + c, 3 * (node + 1) + c, 0.7});
+    }
+  TieCondensation c(3 * n_nodes, terms);
+  const fem::SparseMatrix pattern = c.prepare(K);
+  const int threads = omp_get_max_threads();
+  fem::SparseMatrix one = pattern, many = pattern;
+  omp_set_num_threads(1);
+  c.reduce(K, one);
+  omp_set_num_threads(4);  // more threads than cores: the columns interleave
+  c.reduce(K, many);
+  omp_set_num_threads(threads);
+  ASSERT_EQ(one.nonZeros(), many.nonZeros());
+  for (Index p = 0; p < one.nonZeros(); ++p)
+    ASSERT_EQ(one.valuePtr()[p], many.valuePtr()[p]) << "entry " << p;
+  const fem::SparseMatrix& T = c.transformation();
+  const fem::SparseMatrix reference = fem::SparseMatrix(T.transpose()) * K * T;
+  EXPECT_LT((many - reference).norm(), 1e-13 * reference.norm());
+
+  // Only the flagged columns (a process's own, in a distributed solve); the others are zero.
+  std::vector<char> columns(static_cast<std::size_t>(c.n_reduced()), 0);
+  for (Index j = 0; j < c.n_reduced(); j += 2) columns[static_cast<std::size_t>(j)] = 1;
+  fem::SparseMatrix some = pattern;
+  c.reduce(K, some, columns);
+  double max_flagged = 0, max_other = 0;
+  for (Index j = 0; j < some.outerSize(); ++j)
+    for (fem::SparseMatrix::InnerIterator it(some, j); it; ++it) {
+      if (columns[static_cast<std::size_t>(j)])
+        max_flagged = std::max(max_flagged, std::abs(it.value() - many.coeff(it.row(), j)));
+      else
+        max_other = std::max(max_other, std::abs(it.value()));
+    }
+  EXPECT_EQ(max_flagged, 0.0);
+  EXPECT_EQ(max_other, 0.0);
 }
 
 TEST(TieCondensation, ChainedTiesAreRefused) {

@@ -277,7 +277,10 @@ void InterfaceSystem::assemble_parts(double t, const fem::Vector& x, fem::Vector
   if (!K) return;
   if (K->rows() != pattern_.rows() || K->nonZeros() != pattern_.nonZeros()) *K = pattern_;
   if (n_saddle_ == 0) {
-    condensation_.reduce(K_full_, *K);
+    // Distributed: the linear solver reads of a symmetric matrix only this process's columns.
+    const bool own_columns = !owned_reduced_.empty() && tangent_is_symmetric();
+    condensation_.reduce(
+        K_full_, *K, own_columns ? std::span<const char>(owned_reduced_) : std::span<const char>());
     return;
   }
   condensation_.reduce(K_full_, K_reduced_);
@@ -530,9 +533,11 @@ std::optional<solver::RowOwnership> InterfaceSystem::distribute(std::span<const 
       if (const Index r = condensation_.reduced_index(d); r >= 0)
         full_of[static_cast<std::size_t>(r)] = d;
     const fem::SparseMatrix& T = condensation_.transformation();
+    owned_reduced_.assign(static_cast<std::size_t>(n_reduced_), 0);
     for (Index r = 0; r < n_reduced_; ++r) {
       const int owner = node_owner[full_of[static_cast<std::size_t>(r)] / 3];
       ownership.owner[static_cast<std::size_t>(r)] = owner;
+      owned_reduced_[static_cast<std::size_t>(r)] = owner == rank;
       if (owner != rank) continue;
       for (fem::SparseMatrix::InnerIterator it(T, r); it; ++it)
         if (condensation_.reduced_index(static_cast<Index>(it.row())) < 0)

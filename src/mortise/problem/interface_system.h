@@ -108,6 +108,8 @@ class InterfaceSystem final : public solver::NonlinearProblem {
   std::vector<Index> contact_offset_;  ///< per contact interface: first unknown, or -1
   solver::TieCondensation condensation_;
   Index n_reduced_ = 0, n_saddle_ = 0, n_contact_ = 0;
+  /// Distributed (distribute() with tying): per reduced unknown, whether this process owns it.
+  std::vector<char> owned_reduced_;
   fem::SparseMatrix B_reduced_;      ///< saddle-point tying rows on the reduced unknowns
   fem::SparseMatrix pattern_union_;  ///< contact: union of the tangent patterns so far (zeros)
   fem::SparseMatrix B_reduced_t_;

@@ -125,7 +125,9 @@ class LinearSolver {
   void set_near_null_space(NearNullSpace space);
   /// On several processes: the rows each process owns, for the matrices factorised from now on
   /// (a distributed assembly completes only those rows on each process: SolidModel::
-  /// distribute()). Throws mortise::Error when a matrix of another size is factorised then.
+  /// distribute()). Of a matrix factorised as symmetric a process reads its columns instead (the
+  /// same entries), so only those need be complete (InterfaceSystem computes only its columns of
+  /// T^T K T). Throws mortise::Error when a matrix of another size is factorised then.
   /// Ignored by the serial solvers and on one process.
   void set_row_ownership(RowOwnership ownership);
   /// The backend actually used by the last factorisation ("cholmod", "umfpack", "mumps",

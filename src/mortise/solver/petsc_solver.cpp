@@ -58,6 +58,7 @@ struct PetscSolver::Impl {
   std::vector<Index> owned_rows;
   std::vector<PetscInt> local_row_ptr, local_cols;
   std::vector<PetscScalar> local_values;
+  bool extracted_by_columns = false;  ///< the owned rows were read as columns (symmetric)
   Vec x_all = nullptr;
   VecScatter to_all = nullptr;
   int configured_symmetric = -1;  ///< the symmetry the KSP's types were chosen for
@@ -180,8 +181,15 @@ struct PetscSolver::Impl {
 
   /// This process's rows of M (number_rows()) in compressed rows (local_row_ptr, local_cols with
   /// PETSc's column numbers, local_values; csr_to_csc maps each entry to its position in M's
-  /// column storage), sorted in each row as PETSc stores them.
-  void extract_owned_rows(const fem::SparseMatrix& M) {
+  /// column storage), sorted in each row as PETSc stores them. Of a symmetric M the rows are
+  /// read as its columns (`by_columns`): a distributed assembly may complete only those
+  /// (LinearSolver::set_row_ownership), and a column is contiguous in M's storage.
+  void extract_owned_rows(const fem::SparseMatrix& M, bool by_columns = false) {
+    extracted_by_columns = by_columns;
+    if (by_columns) {
+      extract_owned_columns(M);
+      return;
+    }
     const auto n = static_cast<PetscInt>(M.cols());
     const int* outer = M.outerIndexPtr();
     const int* inner = M.innerIndexPtr();
@@ -214,15 +222,46 @@ struct PetscSolver::Impl {
     for (std::size_t k = 0; k < nnz; ++k) local_values[k] = M.valuePtr()[csr_to_csc[k]];
   }
 
+  /// extract_owned_rows() of a symmetric M: row i is column i, its entries sorted by PETSc's
+  /// column numbers.
+  void extract_owned_columns(const fem::SparseMatrix& M) {
+    const int* outer = M.outerIndexPtr();
+    const int* inner = M.innerIndexPtr();
+    const auto n_local = static_cast<PetscInt>(owned_rows.size());
+    local_row_ptr.assign(static_cast<std::size_t>(n_local) + 1, 0);
+    for (PetscInt i = 0; i < n_local; ++i) {
+      const auto j = static_cast<std::size_t>(owned_rows[static_cast<std::size_t>(i)]);
+      local_row_ptr[i + 1] = local_row_ptr[i] + (outer[j + 1] - outer[j]);
+    }
+    const auto nnz = static_cast<std::size_t>(local_row_ptr.back());
+    local_cols.assign(nnz, 0);
+    csr_to_csc.assign(nnz, 0);
+    std::vector<std::pair<PetscInt, int>> row;
+    for (PetscInt i = 0; i < n_local; ++i) {
+      const auto j = static_cast<std::size_t>(owned_rows[static_cast<std::size_t>(i)]);
+      row.clear();
+      for (int p = outer[j]; p < outer[j + 1]; ++p)
+        row.emplace_back(petsc_row[static_cast<std::size_t>(inner[p])], p);
+      std::sort(row.begin(), row.end());
+      for (std::size_t e = 0; e < row.size(); ++e) {
+        local_cols[static_cast<std::size_t>(local_row_ptr[i]) + e] = row[e].first;
+        csr_to_csc[static_cast<std::size_t>(local_row_ptr[i]) + e] = row[e].second;
+      }
+    }
+    local_values.resize(nnz);
+    for (std::size_t k = 0; k < nnz; ++k) local_values[k] = M.valuePtr()[csr_to_csc[k]];
+  }
+
   /// Several processes: a distributed matrix of M's rows, this process's rows of them (whole
   /// nodal blocks), copied. Every process holds M: all of it (the replicated model,
-  /// processes.h), or complete in its own rows (a distributed assembly).
-  void build_distributed(const fem::SparseMatrix& M) {
+  /// processes.h), or complete in its own rows (a distributed assembly; of a symmetric M, in its
+  /// own columns).
+  void build_distributed(const fem::SparseMatrix& M, bool symmetric) {
     const auto n = static_cast<PetscInt>(M.rows());
     const int bs =
         (null_space.block_size > 1 && n % null_space.block_size == 0) ? null_space.block_size : 1;
     number_rows(n, bs);
-    extract_owned_rows(M);
+    extract_owned_rows(M, symmetric);
     const PetscInt n_local = row_end - row_begin;
     destroy_matrix();
     check(MatCreate(PETSC_COMM_WORLD, &A), "MatCreate");
@@ -374,11 +413,12 @@ void PetscSolver::factorize(const fem::SparseMatrix& M, bool symmetric, LinearSo
   // copied into compressed rows.
   // Several processes: each copies its block of rows into the distributed matrix.
   const bool share = symmetric && !s.distributed;
-  const bool same = s.A && s.pattern.matches(M) && (share ? s.shares(M) : !s.shared.values);
+  const bool same = s.A && s.pattern.matches(M) && (share ? s.shares(M) : !s.shared.values) &&
+                    (!s.distributed || s.extracted_by_columns == symmetric);
   if (!same) {
     Timer timer;
     if (s.distributed)
-      s.build_distributed(M);
+      s.build_distributed(M, symmetric);
     else if (share)
       s.share_matrix(M);
     else

@@ -1,5 +1,7 @@
 #include "mortise/solver/tie_condensation.h"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cstddef>
 #include <limits>
@@ -130,47 +132,69 @@ const fem::SparseMatrix& TieCondensation::prepare(const fem::SparseMatrix& K_pat
                 K_pattern.cols(), n_full());
   C_ = product_pattern(K_pattern, T_);
   pattern_ = product_pattern(T_transpose_, C_);
-  position_.assign(static_cast<std::size_t>(std::max(n_full(), n_reduced_)), -1);
+  positions_.clear();  // sized for the thread count by reduce()
   planned_nnz_ = K_pattern.nonZeros();
   return pattern_;
 }
 
-void TieCondensation::reduce(const fem::SparseMatrix& K, fem::SparseMatrix& K_reduced) const {
+void TieCondensation::reduce(const fem::SparseMatrix& K, fem::SparseMatrix& K_reduced,
+                             std::span<const char> columns) const {
   MORTISE_CHECK(K.nonZeros() == planned_nnz_,
                 "internal error: the matrix to condense does not have the prepared pattern");
-  MORTISE_ASSERT(K_reduced.nonZeros() == pattern_.nonZeros(), "reduced matrix pattern mismatch");
-  const auto mark = [&](const fem::SparseMatrix& m, Index j) {
+  MORTISE_CHECK(columns.empty() || static_cast<Index>(columns.size()) == n_reduced_,
+                "internal error: {} column flags for {} reduced unknowns", columns.size(),
+                n_reduced_);
+  const auto wanted = [&](Index j) { return columns.empty() || columns[j] != 0; };
+  // Columns are independent (each writes only its own entries of C and K_r, with the same
+  // operations in the same order on any thread): threaded, and the same to the bit on any
+  // thread count. One row -> position scratch array per thread, kept between calls.
+  const int n_threads = std::max(1, omp_get_max_threads());
+  const auto scratch_size = static_cast<std::size_t>(std::max(n_full(), n_reduced_));
+  if (static_cast<int>(positions_.size()) < n_threads)
+    positions_.resize(static_cast<std::size_t>(n_threads));
+  for (std::vector<int>& p : positions_)
+    if (p.size() != scratch_size) p.assign(scratch_size, -1);
+  const auto mark = [](std::vector<int>& position, const fem::SparseMatrix& m, Index j) {
     for (int p = m.outerIndexPtr()[j]; p < m.outerIndexPtr()[j + 1]; ++p)
-      position_[m.innerIndexPtr()[p]] = p;
+      position[m.innerIndexPtr()[p]] = p;
   };
-  const auto unmark = [&](const fem::SparseMatrix& m, Index j) {
+  const auto unmark = [](std::vector<int>& position, const fem::SparseMatrix& m, Index j) {
     for (int p = m.outerIndexPtr()[j]; p < m.outerIndexPtr()[j + 1]; ++p)
-      position_[m.innerIndexPtr()[p]] = -1;
+      position[m.innerIndexPtr()[p]] = -1;
   };
-  // C(:, j) = sum over T's column j of t K(:, b).
   double* c = C_.valuePtr();
-  std::fill(c, c + C_.nonZeros(), 0.0);
   const double* k = K.valuePtr();
-  for (Index j = 0; j < n_reduced_; ++j) {
-    mark(C_, j);
-    for (fem::SparseMatrix::InnerIterator t(T_, j); t; ++t) {
-      const Index b = t.row();
-      for (int p = K.outerIndexPtr()[b]; p < K.outerIndexPtr()[b + 1]; ++p)
-        c[position_[K.innerIndexPtr()[p]]] += t.value() * k[p];
-    }
-    unmark(C_, j);
-  }
-  // K_r(:, j) = sum over C's column j of C(a, j) T(a, :)^T.
   double* out = K_reduced.valuePtr();
-  std::fill(out, out + K_reduced.nonZeros(), 0.0);
-  for (Index j = 0; j < n_reduced_; ++j) {
-    mark(pattern_, j);
-    for (int p = C_.outerIndexPtr()[j]; p < C_.outerIndexPtr()[j + 1]; ++p) {
-      const Index a = C_.innerIndexPtr()[p];
-      for (Index r = row_begin_[a]; r < row_begin_[a + 1]; ++r)
-        out[position_[row_column_[r]]] += row_value_[r] * c[p];
+#pragma omp parallel num_threads(n_threads)
+  {
+    std::vector<int>& position = positions_[static_cast<std::size_t>(omp_get_thread_num())];
+    // C(:, j) = sum over T's column j of t K(:, b).
+#pragma omp for schedule(dynamic, 256)
+    for (Index j = 0; j < n_reduced_; ++j) {
+      double* cj = c + C_.outerIndexPtr()[j];
+      std::fill(cj, c + C_.outerIndexPtr()[j + 1], 0.0);
+      if (!wanted(j)) continue;
+      mark(position, C_, j);
+      for (fem::SparseMatrix::InnerIterator t(T_, j); t; ++t) {
+        const Index b = t.row();
+        for (int p = K.outerIndexPtr()[b]; p < K.outerIndexPtr()[b + 1]; ++p)
+          c[position[K.innerIndexPtr()[p]]] += t.value() * k[p];
+      }
+      unmark(position, C_, j);
     }
-    unmark(pattern_, j);
+    // K_r(:, j) = sum over C's column j of C(a, j) T(a, :)^T.
+#pragma omp for schedule(dynamic, 256)
+    for (Index j = 0; j < n_reduced_; ++j) {
+      std::fill(out + pattern_.outerIndexPtr()[j], out + pattern_.outerIndexPtr()[j + 1], 0.0);
+      if (!wanted(j)) continue;
+      mark(position, pattern_, j);
+      for (int p = C_.outerIndexPtr()[j]; p < C_.outerIndexPtr()[j + 1]; ++p) {
+        const Index a = C_.innerIndexPtr()[p];
+        for (Index r = row_begin_[a]; r < row_begin_[a + 1]; ++r)
+          out[position[row_column_[r]]] += row_value_[r] * c[p];
+      }
+      unmark(position, pattern_, j);
+    }
   }
 }
 

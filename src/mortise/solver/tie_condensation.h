@@ -6,9 +6,10 @@
 //
 // The congruence T^T K T is prepared once per pattern of K (prepare(): the patterns of C = K T
 // and K_r = T^T C); afterwards reduce() fills the values column by column with no allocation and
-// no search (a row -> position scratch array), one multiply-add per (entry of K, entry of T's
-// column) and per (entry of C, entry of T's row): a slave dof tied to m masters costs O(m), not
-// O(m^2), per matrix entry, and no per-entry plan is stored.
+// no search (a row -> position scratch array per thread), one multiply-add per (entry of K,
+// entry of T's column) and per (entry of C, entry of T's row): a slave dof tied to m masters
+// costs O(m), not O(m^2), per matrix entry, and no per-entry plan is stored. The columns are
+// computed in parallel (OpenMP), the same to the bit on any thread count.
 #include <span>
 #include <vector>
 
@@ -48,8 +49,11 @@ class TieCondensation {
   /// Plans the reduction of matrices with K_pattern's structure; returns the reduced pattern.
   const fem::SparseMatrix& prepare(const fem::SparseMatrix& K_pattern);
   /// K_r = T^T K T for K with the prepared structure; K_r must have reduced_pattern()'s
-  /// structure (its values are overwritten).
-  void reduce(const fem::SparseMatrix& K, fem::SparseMatrix& K_reduced) const;
+  /// structure (its values are overwritten). With `columns` (one flag per reduced unknown), only
+  /// the columns j with columns[j] != 0 are computed and the others are zero: a process of a
+  /// distributed solve needs of a symmetric K_r only the columns of its own unknowns.
+  void reduce(const fem::SparseMatrix& K, fem::SparseMatrix& K_reduced,
+              std::span<const char> columns = {}) const;
   const fem::SparseMatrix& reduced_pattern() const { return pattern_; }
 
  private:
@@ -61,8 +65,9 @@ class TieCondensation {
   fem::SparseMatrix T_, T_transpose_;
   fem::SparseMatrix pattern_;
   Eigen::Index planned_nnz_ = -1;
-  mutable fem::SparseMatrix C_;        ///< K T (scratch of reduce())
-  mutable std::vector<int> position_;  ///< row -> storage index in the current column, or -1
+  mutable fem::SparseMatrix C_;  ///< K T (scratch of reduce())
+  /// Per thread: row -> storage index in the current column, or -1 (scratch of reduce()).
+  mutable std::vector<std::vector<int>> positions_;
 };
 
 }  // namespace mortise::solver
