@@ -3,11 +3,9 @@
 // target): each damage is made on a copy of a good file through libnetcdf.
 #include "mortise/meshio/exodus_layout_check.h"
 
-#include <fcntl.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <netcdf.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <functional>
@@ -15,6 +13,7 @@
 
 #include "mortise/base/error.h"
 #include "mortise/meshio/exodus_reader.h"
+#include "support/descriptors.h"
 #include "support/mesh_fixtures.h"
 
 namespace mortise::meshio {
@@ -52,12 +51,6 @@ std::string refusal(const fs::path& path) {
   return "accepted";
 }
 
-int lowest_free_descriptor() {
-  const int fd = ::open("/dev/null", O_RDONLY);
-  ::close(fd);
-  return fd;
-}
-
 TEST(ExodusLayoutCheck, GoodFilePasses) {
   EXPECT_NO_THROW(check_exodus_layout(data_dir / "exodus" / "box_hex8.exo", "box_hex8.exo"));
   EXPECT_NO_THROW(check_exodus_layout(data_dir / "exodus" / "box_tet4.exo", "box_tet4.exo"));
@@ -67,13 +60,13 @@ TEST(ExodusLayoutCheck, GoodFilePasses) {
 // per try (tests/data/fuzz_regressions/exodus_no_version.exo ran a CI machine out of them).
 TEST(ExodusLayoutCheck, MissingVersionIsRefusedWithoutLeavingTheFileOpen) {
   const fs::path path = damaged("no_version", [](int id) { nc_del_att(id, NC_GLOBAL, "version"); });
-  const int free_before = lowest_free_descriptor();
+  const int free_before = fixtures::lowest_free_descriptor();
   for (int i = 0; i < 3; ++i)
     EXPECT_THAT(refusal(path), HasSubstr(path.string() + ": not a valid Exodus II file: it has no "
                                                          "global attribute 'version'"));
   EXPECT_THAT(refusal(data_dir / "fuzz_regressions" / "exodus_no_version.exo"),
               HasSubstr("no global attribute 'version'"));
-  EXPECT_EQ(lowest_free_descriptor(), free_before);
+  EXPECT_EQ(fixtures::lowest_free_descriptor(), free_before);
 }
 
 // Mortise sizes its buffers from the dimensions (ExodusFile::ids allocated 4 GB for one).

@@ -7,7 +7,6 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -18,6 +17,7 @@
 #include "mortise/meshio/exodus_reader.h"
 #include "mortise/meshio/gmsh_reader.h"
 #include "mortise/meshio/netcdf_header_check.h"
+#include "support/descriptors.h"
 #include "support/mesh_fixtures.h"
 
 namespace mortise::meshio {
@@ -184,15 +184,9 @@ TEST(GmshTextCheck, UnknownElementTypeIsRefusedWithoutLeavingTheFileOpen) {
   EXPECT_THAT(message_of(replace_line(cube_22, "2 2 2 2 1 1 2 9", "2 202 2 2 1 1 2 9")),
               HasSubstr("m.msh:31: element 2: element type 202 is not a Gmsh type Mortise knows"));
   const fs::path regression = data_dir / "fuzz_regressions" / "msh22_unknown_element_type.msh";
-  const auto lowest_free = [] {  // the lowest free descriptor, which the next open gets
-    std::FILE* f = std::fopen("/dev/null", "r");
-    const int fd = fileno(f);
-    std::fclose(f);
-    return fd;
-  };
-  const int before = lowest_free();
+  const int before = fixtures::lowest_free_descriptor();
   for (int i = 0; i < 3; ++i) EXPECT_THROW(read_gmsh(regression), InputError);
-  EXPECT_EQ(lowest_free(), before);
+  EXPECT_EQ(fixtures::lowest_free_descriptor(), before);
 }
 
 // Every input that once crashed or stalled a reader is refused with an Error.
