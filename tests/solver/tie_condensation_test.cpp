@@ -102,7 +102,7 @@ TEST(TieCondensation, ThreadedReductionIsTheSameOnAnyThreadCount) {
   // Only the flagged columns (a process's own, in a distributed solve); the others are zero.
   std::vector<char> columns(static_cast<std::size_t>(c.n_reduced()), 0);
   for (Index j = 0; j < c.n_reduced(); j += 2) columns[static_cast<std::size_t>(j)] = 1;
-  fem::SparseMatrix some = pattern;
+  fem::SparseMatrix some = many;  // stale values everywhere: the others must come out zero
   c.reduce(K, some, columns);
   double max_flagged = 0, max_other = 0;
   for (Index j = 0; j < some.outerSize(); ++j)

@@ -3,7 +3,8 @@
 // refused mesh cost a file descriptor, and a long session (the fuzzer's, or a program reading
 // many meshes) ran out of them. A DescriptorGuard remembers the descriptors open on a file when
 // it is made and, when destroyed (also during unwinding), closes those a library opened since and
-// did not close.
+// did not close. read_gmsh() runs gmsh::open inside one; Exodus files are checked before
+// libexodus opens them instead (exodus_layout_check.h), so that it does not refuse them after.
 #include <filesystem>
 #include <vector>
 

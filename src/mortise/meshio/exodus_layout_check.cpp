@@ -112,13 +112,10 @@ void check_globals(const NetcdfFile& nc) {
   nc_get_att_double(id, NC_GLOBAL, "version", &version);
   if (!(static_cast<float>(version) >= 2.0f))
     nc.fail(fmt::format("Exodus II version {} (2.0 or later is read)", version));
-  const char* word_size_name = attribute(id, NC_GLOBAL, "floating_point_word_size")
-                                   ? "floating_point_word_size"
-                                   : "floating point word size";
-  if (!attribute(id, NC_GLOBAL, word_size_name))
+  double word_size = 0;  // under its name since database version 2.02, or the old one
+  if (nc_get_att_double(id, NC_GLOBAL, "floating_point_word_size", &word_size) != NC_NOERR &&
+      nc_get_att_double(id, NC_GLOBAL, "floating point word size", &word_size) != NC_NOERR)
     nc.fail("it has no global attribute 'floating_point_word_size'");
-  double word_size = 0;
-  nc_get_att_double(id, NC_GLOBAL, word_size_name, &word_size);
   if (word_size != 4 && word_size != 8)
     nc.fail(fmt::format("floating-point word size {} (4 or 8 expected)", word_size));
   if (const auto title = attribute(id, NC_GLOBAL, "title"))
@@ -129,13 +126,6 @@ void check_globals(const NetcdfFile& nc) {
                       max_title, title->length, title->type));
 }
 
-/// A count is refused when a file of its size cannot hold that many values even compressed
-/// 64-fold (as in exodus_reader.cpp): Mortise sizes buffers from the dimensions before libexodus
-/// reads into them, and a damaged length must give an error, not a gigabyte allocation.
-std::uintmax_t max_values(std::uintmax_t file_size) {
-  return 64 * std::max<std::uintmax_t>(file_size, 1);
-}
-
 void check_dimensions(const NetcdfFile& nc, std::uintmax_t file_size) {
   int n_dims = 0;
   if (nc_inq_ndims(nc.id(), &n_dims) != NC_NOERR) nc.fail("its dimensions cannot be listed");
@@ -144,7 +134,7 @@ void check_dimensions(const NetcdfFile& nc, std::uintmax_t file_size) {
     std::size_t length = 0;
     if (nc_inq_dim(nc.id(), d, name, &length) != NC_NOERR)
       nc.fail(fmt::format("dimension {} cannot be inquired", d));
-    if (length > max_values(file_size))
+    if (length > max_declared_values(file_size))
       nc.fail(
           fmt::format("dimension '{}' = {}, more than a file of {} bytes can hold (corrupt or "
                       "truncated)",
@@ -152,7 +142,7 @@ void check_dimensions(const NetcdfFile& nc, std::uintmax_t file_size) {
   }
 }
 
-void check_variables(const NetcdfFile& nc, std::uintmax_t file_size) {
+void check_variables(const NetcdfFile& nc) {
   const int id = nc.id();
   int n_vars = 0;
   if (nc_inq_nvars(id, &n_vars) != NC_NOERR) nc.fail("its variables cannot be listed");
@@ -176,19 +166,6 @@ void check_variables(const NetcdfFile& nc, std::uintmax_t file_size) {
     if (actual != *expected)
       nc.fail(fmt::format("variable '{}' has the dimensions {}, Exodus II gives it {}", name,
                           list(actual), list(*expected)));
-    std::uintmax_t values = 1;
-    for (int d = 0; d < n_dims; ++d) {
-      std::size_t length = 0;
-      nc_inq_dimlen(id, dims[d], &length);
-      values = length == 0                               ? 0
-               : values > max_values(file_size) / length ? max_values(file_size) + 1
-                                                         : values * length;
-    }
-    if (values > max_values(file_size))
-      nc.fail(
-          fmt::format("variable '{}' declares more values than a file of {} bytes can hold "
-                      "(corrupt or truncated)",
-                      name, file_size));
     if (numbered(name, "connect"))
       if (const auto type = attribute(id, v, "elem_type"))
         if (type->type != NC_CHAR || type->length > max_type_name)
@@ -199,13 +176,17 @@ void check_variables(const NetcdfFile& nc, std::uintmax_t file_size) {
 
 }  // namespace
 
+std::uintmax_t max_declared_values(std::uintmax_t file_size) {
+  return 64 * std::max<std::uintmax_t>(file_size, 1);
+}
+
 void check_exodus_layout(const std::filesystem::path& path, const std::string& file) {
   const NetcdfFile nc(path, file);
   std::error_code ec;
   const std::uintmax_t size = std::filesystem::file_size(path, ec);
   check_globals(nc);
   check_dimensions(nc, ec ? 0 : size);
-  check_variables(nc, ec ? 0 : size);
+  check_variables(nc);
 }
 
 }  // namespace mortise::meshio

@@ -5,11 +5,19 @@
 // `version` into a single number. A damaged or hostile file whose variable uses other dimensions,
 // or whose attribute has several values, made it write past those buffers (heap corruption, seen
 // by the fuzzer). Before libexodus opens a file, this opens it with libnetcdf and checks every
-// variable and attribute libexodus reads that way (netCDF classic and netCDF-4 files alike).
+// variable and attribute libexodus reads that way (netCDF classic and netCDF-4 files alike), and
+// that no dimension is longer than the file can hold.
+#include <cstdint>
 #include <filesystem>
 #include <string>
 
 namespace mortise::meshio {
+
+/// The most values a file of `file_size` bytes can declare for one count (a dimension, the
+/// entries of a block or set): 64 per byte, room for heavy compression. A larger count is a
+/// damaged file, refused before anything is allocated for it (here for every dimension, in
+/// exodus_reader.cpp for the products of dimensions).
+std::uintmax_t max_declared_values(std::uintmax_t file_size);
 
 /// Throws mortise::InputError naming `file` and the variable, dimension or attribute at fault;
 /// libnetcdf failing to open the file is an InputError too.

@@ -11,6 +11,7 @@
 #include "mortise/fem/node_ordering.h"
 #include "mortise/fem/reference_cell.h"
 #include "mortise/meshio/exodus_file.h"
+#include "mortise/meshio/exodus_layout_check.h"
 
 namespace mortise::meshio {
 
@@ -27,12 +28,12 @@ std::string entity_name(const ExodusFile& file, ex_entity_type type, int id, int
 
 /// A count the file declares (nodes x dimension, connectivity entries, set entries) is refused
 /// before anything is allocated for it when a file of its size cannot hold that many values,
-/// even compressed 64-fold (a few bytes per value uncompressed): a corrupt or hostile header
-/// must give a clear error, not an 8 GB allocation.
+/// even compressed 64-fold (max_declared_values; a few bytes per value uncompressed): a corrupt
+/// or hostile header must give a clear error, not an 8 GB allocation.
 void check_declared(const ExodusFile& file, std::uintmax_t file_size, long long count,
                     std::string_view what) {
   MORTISE_CHECK(count >= 0, "Exodus: {}: {} is negative ({})", file.file(), what, count);
-  MORTISE_CHECK(static_cast<std::uintmax_t>(count) <= 64 * std::max<std::uintmax_t>(file_size, 1),
+  MORTISE_CHECK(static_cast<std::uintmax_t>(count) <= max_declared_values(file_size),
                 "Exodus: {}: the file declares {} {}, more than a file of {} bytes can hold: it "
                 "is corrupt or truncated",
                 file.file(), count, what, file_size);

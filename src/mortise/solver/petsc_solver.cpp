@@ -181,15 +181,8 @@ struct PetscSolver::Impl {
 
   /// This process's rows of M (number_rows()) in compressed rows (local_row_ptr, local_cols with
   /// PETSc's column numbers, local_values; csr_to_csc maps each entry to its position in M's
-  /// column storage), sorted in each row as PETSc stores them. Of a symmetric M the rows are
-  /// read as its columns (`by_columns`): a distributed assembly may complete only those
-  /// (LinearSolver::set_row_ownership), and a column is contiguous in M's storage.
-  void extract_owned_rows(const fem::SparseMatrix& M, bool by_columns = false) {
-    extracted_by_columns = by_columns;
-    if (by_columns) {
-      extract_owned_columns(M);
-      return;
-    }
+  /// column storage), sorted in each row as PETSc stores them.
+  void extract_owned_rows(const fem::SparseMatrix& M) {
     const auto n = static_cast<PetscInt>(M.cols());
     const int* outer = M.outerIndexPtr();
     const int* inner = M.innerIndexPtr();
@@ -222,8 +215,9 @@ struct PetscSolver::Impl {
     for (std::size_t k = 0; k < nnz; ++k) local_values[k] = M.valuePtr()[csr_to_csc[k]];
   }
 
-  /// extract_owned_rows() of a symmetric M: row i is column i, its entries sorted by PETSc's
-  /// column numbers.
+  /// extract_owned_rows() of a symmetric M, read as its columns (row i is column i, contiguous in
+  /// M's storage): a distributed assembly may complete only those (LinearSolver::
+  /// set_row_ownership).
   void extract_owned_columns(const fem::SparseMatrix& M) {
     const int* outer = M.outerIndexPtr();
     const int* inner = M.innerIndexPtr();
@@ -261,7 +255,11 @@ struct PetscSolver::Impl {
     const int bs =
         (null_space.block_size > 1 && n % null_space.block_size == 0) ? null_space.block_size : 1;
     number_rows(n, bs);
-    extract_owned_rows(M, symmetric);
+    if (symmetric)
+      extract_owned_columns(M);
+    else
+      extract_owned_rows(M);
+    extracted_by_columns = symmetric;
     const PetscInt n_local = row_end - row_begin;
     destroy_matrix();
     check(MatCreate(PETSC_COMM_WORLD, &A), "MatCreate");

@@ -144,6 +144,7 @@ void TieCondensation::reduce(const fem::SparseMatrix& K, fem::SparseMatrix& K_re
   MORTISE_CHECK(columns.empty() || static_cast<Index>(columns.size()) == n_reduced_,
                 "internal error: {} column flags for {} reduced unknowns", columns.size(),
                 n_reduced_);
+  MORTISE_ASSERT(K_reduced.nonZeros() == pattern_.nonZeros(), "reduced matrix pattern mismatch");
   const auto wanted = [&](Index j) { return columns.empty() || columns[j] != 0; };
   // Columns are independent (each writes only its own entries of C and K_r, with the same
   // operations in the same order on any thread): threaded, and the same to the bit on any
@@ -171,8 +172,7 @@ void TieCondensation::reduce(const fem::SparseMatrix& K, fem::SparseMatrix& K_re
     // C(:, j) = sum over T's column j of t K(:, b).
 #pragma omp for schedule(dynamic, 256)
     for (Index j = 0; j < n_reduced_; ++j) {
-      double* cj = c + C_.outerIndexPtr()[j];
-      std::fill(cj, c + C_.outerIndexPtr()[j + 1], 0.0);
+      std::fill(c + C_.outerIndexPtr()[j], c + C_.outerIndexPtr()[j + 1], 0.0);
       if (!wanted(j)) continue;
       mark(position, C_, j);
       for (fem::SparseMatrix::InnerIterator t(T_, j); t; ++t) {
