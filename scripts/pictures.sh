@@ -38,6 +38,7 @@ cases=(
   "contact_patch_hex8_pls examples/contact_patch/contact_patch_hex8_pls.yaml"
   "edge_contact examples/edge_contact/edge_contact.yaml"
   "edge_contact_mortar examples/edge_contact/edge_contact_mortar.yaml"
+  "edge_contact_mortar_standard examples/edge_contact/edge_contact_mortar_standard.yaml"
   "edge_contact_nts examples/edge_contact/edge_contact_nts.yaml"
   "edge_contact_hex20 examples/edge_contact/edge_contact_hex20.yaml"
   "edge_to_edge_crossed examples/edge_to_edge_crossed/edge_to_edge_crossed.yaml"

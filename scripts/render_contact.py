@@ -12,7 +12,7 @@ below. Every picture shows the last time step, warped by the displacement with t
 of its case (stated in the displacement pictures' titles and the READMEs), coloured by the named
 field with a scalar bar. The colour range of a traction or pressure always starts at 0 (so a
 uniform field, like the patch test's contact pressure 1, shows as one colour instead of its
-round-off spread). With PIL (python3-pil) the three edge-contact formulations are also put side
+round-off spread). With PIL (python3-pil) the four edge-contact runs (hex8) are also put side
 by side in one montage.
 
 pvbatch runs it with the system Python (/usr/bin/python3 on Debian), which has paraview.simple;
@@ -52,6 +52,11 @@ CASES = {
         traction=("contact_pressure", None), multiplier_class=False,
         label="edge contact, mortar",
         body_view=EDGE_BODY_VIEW, surface_view=EDGE_SURFACE_VIEW),
+    "edge_contact_mortar_standard": dict(
+        folder="examples/edge_contact", interface="edge", scale=1.0,
+        traction=("contact_pressure", None), multiplier_class=False,
+        label="edge contact, mortar, standard multipliers",
+        body_view=EDGE_BODY_VIEW, surface_view=EDGE_SURFACE_VIEW),
     "edge_contact_nts": dict(
         folder="examples/edge_contact", interface="edge", scale=1.0,
         traction=("contact_pressure", None), multiplier_class=False,
@@ -76,7 +81,8 @@ CASES = {
         label="parallel edges, point_line_surface",
         body_view=((1.0, 0.25, 0.15), (0, 0, 1)), surface_view=((0.1, 0.05, -1.0), (1, 0, 0))),
 }
-EDGE_MONTAGE = ["edge_contact", "edge_contact_mortar", "edge_contact_nts"]
+EDGE_MONTAGE = ["edge_contact", "edge_contact_mortar", "edge_contact_mortar_standard",
+                "edge_contact_nts"]
 
 
 def last_time(reader):
@@ -259,7 +265,7 @@ def render_case(case, runs, repo):
 
 
 def montage(repo, cases):
-    """The three edge-contact formulations side by side (rows: displacement, traction)."""
+    """The edge-contact formulations side by side (rows: displacement, traction)."""
     try:
         from PIL import Image
     except ImportError:

@@ -2,21 +2,27 @@
 """Edge-to-surface contact (seed 4.9.1.3): the three formulations side by side.
 
 Reads <dir>/summary.json of the runs of edge_contact.yaml (point_line_surface),
-edge_contact_mortar.yaml and edge_contact_nts.yaml and prints, per formulation, the first step
+edge_contact_mortar.yaml (dual multipliers), edge_contact_nts.yaml, and optionally
+edge_contact_hex20.yaml and edge_contact_mortar_standard.yaml (classical mortar with standard
+multipliers), and prints, per formulation, the first step
 with contact, the largest penetration of a slave node into the plate over all steps, the
 traction range at the end (line load along the edge for point_line_surface, surface traction
 for the others), the total contact force and the Newton iterations per step.
 
-  python3 compare.py RESULTS_PLS RESULTS_MORTAR RESULTS_NTS [--check]
-  python3 compare.py --run MORTISE OUT [--check]   (runs the three inputs into OUT/<name>, and
-                                                  edge_contact_hex20.yaml: point_line_surface on
-                                                  quadratic elements, checked like the linear one)
+  python3 compare.py RESULTS_PLS RESULTS_MORTAR RESULTS_NTS [RESULTS_HEX20 [RESULTS_STD]] [--check]
+  python3 compare.py --run MORTISE OUT [--check]   (runs all five inputs into OUT/<name>)
 
---check asserts what the seed reports: point_line_surface does not penetrate (node penetration
-<= 1e-8 x element size) and gives a constant line load along the edge (relative spread below
-1e-8), classical mortar lets the edge penetrate, every run
-balances its contact force (slave = -master) and shows quadratic convergence (order > 1.8 in
-the steps whose residuals stay above round-off).
+--check asserts what the seed reports and README.md states:
+- point_line_surface (hex8 and hex20) does not penetrate (node penetration <= 1e-8 x element
+  size) and gives a constant line load along the edge (relative spread below 1e-8);
+- classical mortar with standard multipliers behaves as the seed's classical mortar: contact
+  is detected later than with point_line_surface, the edge penetrates by more than a tenth of
+  the element size, and the contact force is below three quarters of point_line_surface's;
+- classical mortar with dual multipliers detects contact no later than point_line_surface and
+  does not penetrate (it holds the edge above the plate instead);
+- node_to_segment gives point_line_surface's force, the same at every active node;
+- every run balances its contact force (slave = -master) and shows quadratic convergence
+  (order > 1.8 in the steps whose residuals stay above round-off).
 """
 import json
 import math
@@ -76,14 +82,15 @@ def main(argv):
         here = os.path.dirname(os.path.abspath(__file__))
         paths = []
         for name in ["edge_contact", "edge_contact_mortar", "edge_contact_nts",
-                     "edge_contact_hex20"]:
+                     "edge_contact_hex20", "edge_contact_mortar_standard"]:
             target = os.path.join(out, name)
             subprocess.run([mortise, "run", os.path.join(here, name + ".yaml"), "-o", target],
                            check=True, stdout=subprocess.DEVNULL)
             paths.append(target)
-    if len(paths) not in (3, 4):
+    if len(paths) not in (3, 4, 5):
         sys.exit(__doc__)
-    names = ["point_line_surface", "mortar", "node_to_segment", "point_line_surface hex20"]
+    names = ["point_line_surface", "mortar (dual)", "node_to_segment",
+             "point_line_surface hex20", "mortar (standard)"]
     rows = [row(n, load(p)) for n, p in zip(names, paths)]
     print(f"{'formulation':26s} {'first':>5s} {'max node penetration':>21s} "
           f"{'traction min':>13s} {'max':>13s} {'':9s} {'F_z':>12s} rate  iterations")
@@ -94,7 +101,7 @@ def main(argv):
         return 0
     failures = []
     pls, mortar, nts = rows[:3]
-    combined = [pls] + rows[3:]
+    combined = [pls] + rows[3:4]
     for r in rows:
         if r["status"] != "ok":
             failures.append(f"{r['name']}: status {r['status']}")
@@ -108,8 +115,24 @@ def main(argv):
         spread = (r["t_max"] - r["t_min"]) / r["t_max"]
         if not spread < 1e-8:
             failures.append(f"{r['name']} line load not constant: spread {spread:.2e}")
-    if not abs(nts["t_max"] - nts["t_min"]) >= 0.0:
-        failures.append("node_to_segment traction range missing")
+    if mortar["first"] is None or not mortar["first"] <= pls["first"]:
+        failures.append(f"mortar (dual): first contact in step {mortar['first']}, "
+                        f"after point_line_surface's {pls['first']}")
+    if not mortar["pen"] <= 1e-8 * H:
+        failures.append(f"mortar (dual) penetrates by {mortar['pen']:.3e}")
+    if not abs(nts["fz"] - pls["fz"]) <= 1e-8 * abs(pls["fz"]):
+        failures.append(f"node_to_segment force {nts['fz']} != point_line_surface's {pls['fz']}")
+    if not (nts["t_max"] - nts["t_min"]) <= 1e-8 * nts["t_max"]:
+        failures.append(f"node_to_segment nodal force per area not constant: "
+                        f"{nts['t_min']} ... {nts['t_max']}")
+    for r in rows[4:]:  # the seed's classical mortar: late, penetrating, too small a force
+        if r["first"] is None or not r["first"] > pls["first"]:
+            failures.append(f"{r['name']}: first contact in step {r['first']}, "
+                            f"not after point_line_surface's {pls['first']}")
+        if not r["pen"] > 0.1 * H:
+            failures.append(f"{r['name']}: penetration {r['pen']:.3e} not above 0.1 h")
+        if not abs(r["fz"]) < 0.75 * abs(pls["fz"]):
+            failures.append(f"{r['name']}: force {r['fz']} not below 0.75 x {pls['fz']}")
     for f in failures:
         print("FAIL:", f)
     if not failures:

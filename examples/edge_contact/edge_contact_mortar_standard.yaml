@@ -1,0 +1,44 @@
+# Edge-to-surface contact (seed 4.9.1.3), classical mortar with standard multipliers (the slave
+# shape functions, solved as a saddle point). Everything else as edge_contact_mortar.yaml.
+#
+# This is the variant that behaves as the seed reports for its classical mortar: the edge node's
+# weighted gap is a positive average of gaps that grow up the 45-degree faces, so contact is
+# detected late, the edge penetrates deeply and the force is smaller (README.md, "Why classical
+# mortar penetrates").
+#
+# Edge-to-surface contact (Farah 2018, seed 4.9.1.3): an elastic cube, edge l = 2, rotated 45
+# degrees about x (one edge becomes the lowest feature) and 45 degrees about z (that edge lies
+# along the plate's diagonal), d = 0.0229 above a rigid plate (every node of its top and bottom faces
+# fixed; the seed's rigid plate). Its two upper faces are moved down by d_max = 0.2 in 12
+# steps. Neo-Hooke, E = 2.25e6, nu = 0. With nu = 0 the state along the edge is uniform (the
+# free end faces do not disturb it), so the line load along the contact edge is constant.
+title: "Edge-to-surface contact, classical mortar with standard multipliers"
+mesh:
+  - name: cube
+    box: {min: [-1, -1, -1], max: [1, 1, 1], divisions: [4, 4, 4], element: hex8}
+    transforms:
+      - {rotate: {axis: [1, 0, 0], angle: 45}}
+      - {rotate: {axis: [0, 0, 1], angle: 45}}
+      - {translate: [0, 0, 1.4371135623730951]}  # sqrt(2) + 0.0229
+  - name: plate
+    box: {min: [-0.75, -0.75, -0.5], max: [0.75, 0.75, 0], divisions: [6, 6, 2], element: hex8}
+materials:
+  cube: {model: neo_hooke, E: 2.25e6, nu: 0.0}
+  plate: {model: neo_hooke, E: 2.25e6, nu: 0.0}
+bodies:
+  cube: {blocks: [cube.box], material: cube}
+  plate: {blocks: [plate.box], material: plate}
+boundary_conditions:
+  - {set: plate.zmin, components: [x, y, z], value: 0}
+  - {set: plate.zmax, components: [x, y, z], value: 0}  # rigid: the master surface is fixed
+  # The cube's two upper faces (the images of y = 1 and z = 1) move down by 0.2 (ramped).
+  - {set: cube.ymax, components: [x, y], value: 0}
+  - {set: cube.zmax, components: [x, y], value: 0}
+  - {set: cube.ymax, components: [z], value: -0.2}
+  - {set: cube.zmax, components: [z], value: -0.2}
+interfaces:
+  - {name: edge, type: contact, slave: [cube.ymin, cube.zmin], master: plate.zmax,
+     formulation: mortar, multiplier: standard}
+steps: {end_time: 1.0, n_steps: 12}
+solver:
+  newton: {residual_rel: 1.0e-10, residual_abs: 1.0e-5}
