@@ -14,7 +14,7 @@ every step:
     the tangential components vanish (1e-8 of the normal force);
   * slave and master contact forces balance (1e-10 relative);
   * Newton converges quadratically: the order from the last three residuals above round-off of
-    the first contact step is above 1.6 (measured 1.64 condensed; the later steps reach round-off in
+    the first contact step is above 1.6 (measured 1.77 condensed; the later steps reach round-off in
     three iterations, 2 -> 1e-6 -> 3e-10, too few for an order, and report r_k+1 / r_k^2 as the
     constant of quadratic convergence); no cutback.
 

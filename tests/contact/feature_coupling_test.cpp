@@ -560,13 +560,23 @@ TEST_P(EdgeToEdge, LinearisationMatchesFiniteDifferences) {
       EXPECT_LT(g.normal[j].z(), -0.8) << "node " << j;   // -(common normal), downwards
     }
   ASSERT_GE(rows, 1);
+  if (GetParam() < 17.5) {
+    // Nearly parallel: the slave vertex at x = 1.5 (node 7) lies over the master ridge and is
+    // coupled point-to-edge, its M row on the ridge's nodes only (master nodes 16..19).
+    const Index v = s.slave_local(7);
+    ASSERT_EQ(s.node_class[v], 3);
+    ASSERT_GT(g.M.row(v).nonZeros(), 0);
+    for (RowMatrix::InnerIterator it(g.M, v); it; ++it)
+      EXPECT_TRUE(s.master_nodes[it.col()] >= 16 && s.master_nodes[it.col()] <= 19)
+          << "vertex couples to master node " << s.master_nodes[it.col()];
+  }
   const Index n = static_cast<Index>(p.x.size());
   Eigen::MatrixXd dgap = Eigen::MatrixXd::Zero(ns, n), Kc = Eigen::MatrixXd::Zero(n, n);
   Eigen::MatrixXd dn = Eigen::MatrixXd::Zero(3 * ns, n);
   for (Index j = 0; j < ns; ++j) {
     for (std::size_t k = 0; k < g.dgap[j].dof.size(); ++k)
       dgap(j, g.dgap[j].dof[k]) += g.dgap[j].value[k];
-    if (s.node_class[j] != 2 || g.D_feature.row(j).nonZeros() == 0) continue;
+    if (s.node_class[j] < 2 || g.D_feature.row(j).nonZeros() == 0) continue;
     for (const auto& b : g.dframe[j])
       for (int r = 0; r < 3; ++r)
         for (int col = 0; col < 3; ++col) dn(3 * j + r, 3 * b.node + col) += b.dn(r, col);
@@ -584,7 +594,7 @@ TEST_P(EdgeToEdge, LinearisationMatchesFiniteDifferences) {
     const ContactGeometry gm = evaluate_contact(s, xm, no_z, none, axes, options);
     for (Index j = 0; j < ns; ++j) {
       dgap_fd(j, k) = (gp.gap[j] - gm.gap[j]) / (2 * h);
-      if (s.node_class[j] == 2 && g.D_feature.row(j).nonZeros() > 0)
+      if (s.node_class[j] >= 2 && g.D_feature.row(j).nonZeros() > 0)
         for (int r = 0; r < 3; ++r)
           dn_fd(3 * j + r, k) = (gp.normal[j][r] - gm.normal[j][r]) / (2 * h);
     }
@@ -715,6 +725,46 @@ TEST(ParallelEdges, RimsLeavingAVertexGetNoRowsAcrossTheRidge) {
       EXPECT_FALSE(master >= 12 + 4 * other_side_row && master < 12 + 4 * other_side_row + 4)
           << "rim node " << rim << " couples to master node " << master << " across the ridge";
     }
+  }
+}
+
+// Parallel ridges, the slave's pushed 0.01 into the master's: the slave vertex at x = 1.5 (node 7,
+// over the master ridge, which spans x = -0.83 ... 2.17) is measured against the ridge like the
+// line rows beside it (point-to-edge): gap -0.01 along the ridge's bisector, normal straight
+// down, M = the ridge nodes' shape functions at its projection. Measured against the faces
+// beside the ridge (point-to-segment) its gap was about half the penetration along a tilted
+// normal. The other vertex (x = -1.5) is beyond the master ridge's end and keeps its
+// point-to-segment row.
+TEST(ParallelEdges, VertexOverTheRidgeIsMeasuredAgainstTheRidge) {
+  Patch p = make_ridges(0.0, -0.01, 0.0);
+  const ContactSurfaces& s = p.surfaces;
+  const Index ns = s.n_slave();
+  const std::vector<char> none(ns, 0);
+  const std::vector<Vec3> no_z(ns, Vec3::Zero());
+  const std::vector<Vec3> axes(ns, Vec3::UnitX());
+  const ContactGeometry g = evaluate_contact(s, p.x, no_z, none, axes, options_for(s));
+  const Index v = s.slave_local(7);
+  ASSERT_EQ(s.node_class[v], 3);
+  EXPECT_NEAR(g.D[v], 1.0, 1e-14);
+  EXPECT_NEAR(g.gap[v], -0.01, 1e-13);
+  EXPECT_NEAR(g.normal[v].z(), -1.0, 1e-13);
+  // The vertex lies at x = 1.5 over the ridge segment (1.17, 2.17): N = 0.67, 0.33.
+  double sum = 0.0;
+  for (RowMatrix::InnerIterator it(g.M, v); it; ++it) {
+    const Index master = s.master_nodes[it.col()];
+    sum += it.value();
+    if (master == 18)
+      EXPECT_NEAR(it.value(), 0.67, 1e-13);
+    else if (master == 19)
+      EXPECT_NEAR(it.value(), 0.33, 1e-13);
+    else
+      ADD_FAILURE() << "vertex couples to master node " << master;
+  }
+  EXPECT_NEAR(sum, 1.0, 1e-14);
+  // Its line neighbours measure the same penetration.
+  for (Index line : {Index{5}, Index{6}}) {
+    const Index j = s.slave_local(line);
+    EXPECT_NEAR(g.gap[j] / g.D[j], -0.01, 1e-12) << "line node " << line;
   }
 }
 

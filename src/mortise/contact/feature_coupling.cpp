@@ -682,14 +682,87 @@ static std::vector<std::pair<Index, Index>> parallel_pairs(const ContactSurfaces
   return out;
 }
 
-/// Per slave segment: whether it has a parallel master edge (parallel_pairs).
-static std::vector<char> find_parallel(const ContactSurfaces& surfaces,
-                                       std::span<const double> coordinates,
-                                       const Candidates& candidates, double radius) {
-  std::vector<char> parallel(surfaces.segments.size(), 0);
-  for (const auto& [s, e] : parallel_pairs(surfaces, coordinates, candidates, radius))
-    parallel[s] = 1;
-  return parallel;
+/// Point-to-edge, for a vertex node at the end of a slave segment that is integrated along a
+/// master ridge (parallel_pairs): if its closest point on one of those ridges (`edges`) lies on
+/// it, the vertex is measured against the ridge as the segment's line rows are,
+///   D_jj = 1,  M_jl = N_l(theta),  g_j = n(theta) . (x_j - x_m(theta)),
+/// with n the master's averaged normal field on the edge (the ridge's bisector) and the node's
+/// normal -n. Measured against the faces beside the ridge instead (point-to-segment), a vertex
+/// that has passed the ridge by delta had a gap of about delta / 2 along a tilted normal, and
+/// none at all while it was over a convex ridge outside both faces. Returns false (the vertex
+/// keeps its point-to-segment row) when no ridge holds it.
+static bool add_point_to_edge(const ContactSurfaces& surfaces, std::span<const double> coordinates,
+                              Index j, std::span<const Index> edges, const Vec3& z_j,
+                              bool linearize_j, const Vec3& reference_axis,
+                              const mortar::NodalNormals& master_normals, ContactGeometry& g,
+                              std::vector<Triplet>& td, std::vector<Triplet>& tm) {
+  const auto at = [&](Index global) {
+    return Vec3(Eigen::Map<const Vec3>(&coordinates[3 * global]));
+  };
+  const Index gj = surfaces.slave_nodes[j];
+  const Vec3 x = at(gj);
+  Index best = -1;
+  double best_distance = INFINITY, best_theta = 0.0;
+  for (Index e : edges) {
+    const LineSegment& me = surfaces.master_segments[e];
+    std::array<Vec3, 3> xm;
+    for (int l = 0; l < me.n_nodes; ++l) xm[l] = at(me.nodes[l]);
+    double theta = 0.0;
+    if (!edge_closest(me.n_nodes, xm, x, 0.0, theta) || std::abs(theta) > 1.0 + 1e-8) continue;
+    Vec3 p, t, tt;
+    segment_point(me.n_nodes, xm, theta, p, t, tt);
+    const double distance = (x - p).norm();
+    if (distance < best_distance) {
+      best = e;
+      best_distance = distance;
+      best_theta = theta;
+    }
+  }
+  if (best < 0) return false;
+  const LineSegment& me = surfaces.master_segments[best];
+  const int n_m = me.n_nodes;
+  Variables vars;
+  vars.normals = &master_normals;
+  vars.nodes[0] = gj;
+  for (int l = 0; l < n_m; ++l) vars.nodes[1 + l] = vars.normal_nodes[l] = me.nodes[l];
+  vars.n_nodes = 1 + n_m;
+  vars.n_normals = n_m;
+  const int n_d = vars.n_variables();
+  const V3<AD> xs = seeded_point<AD>(x, 0, n_d);
+  std::array<V3<AD>, 3> xm, nm;
+  for (int l = 0; l < n_m; ++l) {
+    xm[l] = seeded_point<AD>(at(me.nodes[l]), 3 * (1 + l), n_d);
+    const Vec3& n = master_normals.normals[master_normals.find(me.nodes[l])];
+    for (int c = 0; c < 3; ++c)
+      nm[l][c] = mortar::ad_variable(n[c], n_d, 3 * (1 + n_m) + 3 * l + c);
+  }
+  AD theta;
+  if (!edge_closest(n_m, xm, xs, best_theta, theta)) return false;
+  AD Nm[3], dNm[3];
+  line_shape(n_m, theta, Nm, dNm);
+  V3<AD> x_m = xm[0] * Nm[0], nsum = nm[0] * Nm[0];
+  for (int l = 1; l < n_m; ++l) {
+    x_m += xm[l] * Nm[l];
+    nsum += nm[l] * Nm[l];
+  }
+  using std::sqrt;
+  const V3<AD> n = nsum / sqrt(nsum.dot(nsum));
+  const AD gap = n.dot(xs - x_m);
+  g.gap[j] += gap.value();
+  if (linearize_j) vars.add(gap, 1.0, g.dgap[j]);
+  g.normal[j] = -mortar::vec_values(n);
+  g.frame[j] = tangent_frame(g.normal[j], reference_axis);
+  if (linearize_j || z_j.squaredNorm() > 0) {
+    frame_derivatives(-n, vars, g.frame[j], g.dframe[j]);
+  } else {
+    g.dframe[j].clear();
+  }
+  td.emplace_back(j, j, 1.0);
+  for (int l = 0; l < n_m; ++l) {
+    if (Nm[l].value() != 0.0) tm.emplace_back(j, surfaces.master_local(me.nodes[l]), Nm[l].value());
+    vars.add_stiffness(Nm[l], me.nodes[l], -1.0, z_j, g.K_c);  // master force -N_l z_j
+  }
+  return true;
 }
 
 static void add_edge_couplings(const ContactSurfaces& surfaces, std::span<const double> coordinates,
@@ -956,8 +1029,37 @@ void add_feature_couplings(const ContactSurfaces& surfaces, std::span<const doub
   const mortar::NodalNormals master_normals =
       mortar::nodal_normals(masters, coordinates, master_normal_options);
 
+  // Edge-to-edge pairs: slave segments against master ridges (candidates by boxes), and the
+  // nearly parallel ones among them, which are integrated along the ridge. A vertex at the end
+  // of such a segment is measured against that ridge (add_point_to_edge).
+  const bool edges_present = !surfaces.segments.empty() && !surfaces.master_segments.empty();
+  const Candidates edge_pairs =
+      edges_present ? edge_candidates(surfaces, coordinates, options.search_radius)
+                    : Candidates{std::vector<Index>(surfaces.segments.size() + 1, 0), {}};
+  const std::vector<std::pair<Index, Index>> parallel_list =
+      edges_present ? parallel_pairs(surfaces, coordinates, edge_pairs, options.search_radius)
+                    : std::vector<std::pair<Index, Index>>{};
+  std::vector<char> parallel(surfaces.segments.size(), 0);
+  std::unordered_map<Index, std::vector<Index>> ridges_of_vertex;  // slave local -> master edges
+  for (const auto& [seg, edge] : parallel_list) {
+    parallel[seg] = 1;
+    const LineSegment& ls = surfaces.segments[seg];
+    for (int k = 0; k < 2; ++k)
+      if (surfaces.node_class[ls.nodes[k]] == 3) {
+        std::vector<Index>& list = ridges_of_vertex[ls.nodes[k]];
+        if (std::find(list.begin(), list.end(), edge) == list.end()) list.push_back(edge);
+      }
+  }
+
   for (std::size_t q = 0; q < feature_nodes.size(); ++q) {
     const Index j = feature_nodes[q];
+    if (surfaces.node_class[j] == 3) {
+      const auto ridges = ridges_of_vertex.find(j);
+      if (ridges != ridges_of_vertex.end() &&
+          add_point_to_edge(surfaces, coordinates, j, ridges->second, z[j], linearize[j] != 0,
+                            reference_axes[j], master_normals, g, td, tm))
+        continue;
+    }
     const Vec3 x = position(j);
     const MasterPoint mp =
         nearest_master_point(masters, node_candidates.of(static_cast<Index>(q)), coordinates, x);
@@ -1023,18 +1125,10 @@ void add_feature_couplings(const ContactSurfaces& surfaces, std::span<const doub
   // of its line-to-segment rows (which measure the distance to the faces beside the ridge).
   std::vector<char> has_row(ns, 0);
   for (const Triplet& t : td) has_row[t.row()] = 1;
-  const Candidates edge_pairs =
-      surfaces.master_segments.empty()
-          ? Candidates{std::vector<Index>(surfaces.segments.size() + 1, 0), {}}
-          : edge_candidates(surfaces, coordinates, options.search_radius);
   const std::vector<Crossing> crossing =
       surfaces.master_segments.empty()
           ? std::vector<Crossing>(ns)
           : find_crossings(surfaces, coordinates, edge_pairs, has_row, options.search_radius);
-  const std::vector<char> parallel =
-      surfaces.master_segments.empty()
-          ? std::vector<char>(surfaces.segments.size(), 0)
-          : find_parallel(surfaces, coordinates, edge_pairs, options.search_radius);
   std::vector<mortar::FaceNodes> segment_queries;
   segment_queries.reserve(surfaces.segments.size());
   for (const LineSegment& s : surfaces.segments) {
