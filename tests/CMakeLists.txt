@@ -81,6 +81,13 @@ if(Python3_Interpreter_FOUND)
     COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/examples/edge_to_edge_parallel/check.py
       ${PROJECT_BINARY_DIR}/bin/mortise ${PROJECT_BINARY_DIR}/edge_to_edge_parallel)
   set_tests_properties(EdgeToEdgeParallel.ConstantLineLoad PROPERTIES TIMEOUT 300)
+  # The same with every choice of faces beside the edges as slave and master sides (one or both
+  # of each cube's two faces, 9 runs): each passes, and all give the same normal force.
+  add_test(NAME EdgeToEdgeParallel.AnyFaceChoiceGivesTheSameAnswer
+    COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/examples/edge_to_edge_parallel/check.py
+      --face-choices ${PROJECT_BINARY_DIR}/bin/mortise
+      ${PROJECT_BINARY_DIR}/edge_to_edge_parallel_face_choices)
+  set_tests_properties(EdgeToEdgeParallel.AnyFaceChoiceGivesTheSameAnswer PROPERTIES TIMEOUT 600)
 
   # Point, line and surface multipliers condensed (the default, dual) and as a saddle point: the
   # same active sets, multipliers, line loads, point forces and displacements to 1e-10 relative

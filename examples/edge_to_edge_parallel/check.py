@@ -19,9 +19,13 @@ every step:
     constant of quadratic convergence); no cutback.
 
   python3 check.py MORTISE OUT [INPUT]
+  python3 check.py --face-choices MORTISE OUT [INPUT]
 
 INPUT: the input file (default: edge_to_edge_parallel.yaml next to this script;
-edge_to_edge_parallel_opposite.yaml is the variant with one face on each side).
+edge_to_edge_parallel_opposite.yaml is the variant with one face on each side, on opposite
+sides of the edges). --face-choices runs INPUT with every choice of the faces beside the edges
+as slave and master sides (one or both of each cube's two faces there: 9 runs into OUT/<choice>)
+and checks each as above, and that all give the same normal force to 1e-10.
 """
 import base64
 import json
@@ -92,12 +96,8 @@ def order(r):
     return math.log(r[-1] / r[-2]) / math.log(r[-2] / r[-3])
 
 
-def main(argv):
-    if len(argv) not in (3, 4):
-        sys.exit(__doc__)
-    mortise, out = argv[1], argv[2]
-    here = os.path.dirname(os.path.abspath(__file__))
-    source = argv[3] if len(argv) == 4 else os.path.join(here, "edge_to_edge_parallel.yaml")
+def check(mortise, out, source):
+    """Runs `source` into `out` and checks it; returns (failures, final normal force)."""
     subprocess.run([mortise, "run", source, "-o", out], check=True, stdout=subprocess.DEVNULL)
     with open(os.path.join(out, "summary.json")) as f:
         summary = json.load(f)
@@ -166,6 +166,51 @@ def main(argv):
         failures.append("no contact")
     if not best > 1.6:
         failures.append(f"Newton order {best:.2f}")
+    return failures, last["slave_contact_force"][2]
+
+
+# The faces beside each edge that may form the contact sides (images of the box faces): slave
+# one or both of the upper cube's two lower faces, master one or both of the lower cube's two
+# upper faces.
+SLAVE_CHOICES = ["[upper.ymin, upper.zmin]", "upper.ymin", "upper.zmin"]
+MASTER_CHOICES = ["[lower.ymax, lower.zmax]", "lower.ymax", "lower.zmax"]
+INTERFACE = "slave: [upper.ymin, upper.zmin], master: [lower.ymax, lower.zmax]"
+
+
+def main(argv):
+    face_choices = "--face-choices" in argv
+    argv = [a for a in argv if a != "--face-choices"]
+    if len(argv) not in (3, 4):
+        sys.exit(__doc__)
+    mortise, out = argv[1], argv[2]
+    here = os.path.dirname(os.path.abspath(__file__))
+    source = argv[3] if len(argv) == 4 else os.path.join(here, "edge_to_edge_parallel.yaml")
+    if not face_choices:
+        failures, _ = check(mortise, out, source)
+    else:
+        # Every choice of faces beside the two edges (9 runs): each passes every check, and all
+        # give the same normal force (to 1e-10): the ridges' normals come from the bodies, not
+        # from the faces the contact sides happen to hold.
+        with open(source) as f:
+            text = f.read()
+        if INTERFACE not in text:
+            sys.exit(f"{source}: no interface line '{INTERFACE}' to vary")
+        os.makedirs(out, exist_ok=True)
+        failures, forces = [], {}
+        for slave in SLAVE_CHOICES:
+            for master in MASTER_CHOICES:
+                name = (slave + "_" + master).translate(str.maketrans("", "", "[], "))
+                variant = os.path.join(out, name + ".yaml")
+                with open(variant, "w") as f:
+                    f.write(text.replace(INTERFACE, f"slave: {slave}, master: {master}"))
+                print(f"slave {slave}, master {master}: ", end="")
+                found, force = check(mortise, os.path.join(out, name), variant)
+                failures += [f"slave {slave}, master {master}: {m}" for m in found]
+                forces[name] = force
+        reference = forces[next(iter(forces))]
+        for name, force in forces.items():
+            if abs(force - reference) > 1e-10 * abs(reference):
+                failures.append(f"{name}: normal force {force!r} != {reference!r}")
     for msg in failures:
         print("FAIL:", msg)
     if not failures:

@@ -27,6 +27,7 @@ using fem::CellType;
 struct Patch {
   std::vector<double> x;
   ContactSurfaces surfaces;
+  std::vector<mortar::FaceNodes> master_body;  ///< make_ridges: all six master faces
 };
 
 /// Marks the rim of the slave patch as feature edges: rim corner nodes that belong to a single
@@ -515,6 +516,7 @@ Patch make_ridges(double angle, double gap, double perturbation) {
         faces[side].push_back(f);
       }
   }
+  p.master_body = faces[1];
   p.surfaces = make_contact_surfaces(faces[0], faces[1], mortar::MultiplierKind::dual, p.x);
   ContactSurfaces& s = p.surfaces;
   s.formulation = Formulation::point_line_surface;
@@ -536,12 +538,51 @@ Patch make_ridges(double angle, double gap, double perturbation) {
   return p;
 }
 
+/// make_ridges with a master side of the three faces on one side of its ridge only (the row
+/// y = -1 ... 0 before the rotation), the slave's on both. The ridge's normals come from the
+/// master body's faces on both sides (master_ridge_faces as configure_formulation sets them:
+/// each segment's two faces and those of its neighbours along the ridge), so the other side's
+/// nodes, which are not master nodes, enter the linearisation through the normals.
+Patch make_one_sided_ridges(double angle, double gap, double perturbation) {
+  Patch p = make_ridges(angle, gap, perturbation);
+  const ContactSurfaces both = p.surfaces;
+  const std::vector<mortar::FaceNodes> one_side(p.master_body.begin(), p.master_body.begin() + 3);
+  p.surfaces = make_contact_surfaces(both.slave_faces, one_side, mortar::MultiplierKind::dual, p.x);
+  ContactSurfaces& s = p.surfaces;
+  s.formulation = both.formulation;
+  s.node_class = both.node_class;
+  s.segments = both.segments;
+  s.master_segments = both.master_segments;
+  s.face_removed = both.face_removed;
+  s.master_ridge_faces.assign(3, {});
+  for (int i = 0; i < 3; ++i)
+    for (int j = std::max(0, i - 1); j <= std::min(2, i + 1); ++j) {
+      s.master_ridge_faces[i].push_back(p.master_body[j]);
+      s.master_ridge_faces[i].push_back(p.master_body[3 + j]);
+    }
+  return p;
+}
+
 class EdgeToEdge : public ::testing::TestWithParam<double> {};
 
 // Crossing (60 degrees) and nearly parallel (5 degrees) ridges: the edge rows exist, and their
 // gaps, normals and K_c match central differences.
+/// `down`: the least downward component of the line nodes' normals (the master's ridge below).
+void check_edge_linearisation(const Patch& p, double angle, double down);
+
 TEST_P(EdgeToEdge, LinearisationMatchesFiniteDifferences) {
-  Patch p = make_ridges(GetParam(), 0.01, 0.02);
+  check_edge_linearisation(make_ridges(GetParam(), 0.01, 0.02), GetParam(), 0.8);
+}
+
+// The same with the master side on one side of its ridge only: the ridge's normals (from the
+// body's faces on both sides) chain the gaps and K_c to the other side's nodes. A line node away
+// from a crossing takes its normal from its closest master point, here on the one master face
+// (45 degrees): z = -0.71.
+TEST_P(EdgeToEdge, OneSidedMasterLinearisationMatchesFiniteDifferences) {
+  check_edge_linearisation(make_one_sided_ridges(GetParam(), 0.01, 0.02), GetParam(), 0.7);
+}
+
+void check_edge_linearisation(const Patch& p, double angle, double down) {
   const ContactSurfaces& s = p.surfaces;
   const Index ns = s.n_slave();
   std::mt19937 rng(9);
@@ -557,10 +598,10 @@ TEST_P(EdgeToEdge, LinearisationMatchesFiniteDifferences) {
     if (s.node_class[j] == 2 && g.D_feature.row(j).nonZeros() > 0) {
       ++rows;
       EXPECT_GT(g.gap[j] / g.D[j], 0.0) << "node " << j;  // the ridges do not touch
-      EXPECT_LT(g.normal[j].z(), -0.8) << "node " << j;   // -(common normal), downwards
+      EXPECT_LT(g.normal[j].z(), -down) << "node " << j;  // downwards
     }
   ASSERT_GE(rows, 1);
-  if (GetParam() < 17.5) {
+  if (angle < 17.5) {
     // Nearly parallel: the slave vertex at x = 1.5 (node 7) lies over the master ridge and is
     // coupled point-to-edge, its M row on the ridge's nodes only (master nodes 16..19).
     const Index v = s.slave_local(7);
@@ -619,7 +660,7 @@ TEST_P(EdgeToEdge, LinearisationMatchesFiniteDifferences) {
   std::printf(
       "ridges at %.0f degrees: %ld edge rows, |dgap - fd| %.2e, |K_c - fd| %.2e, "
       "|dn - fd| %.2e\n",
-      GetParam(), static_cast<long>(rows), gap_error, kc_error, dn_error);
+      angle, static_cast<long>(rows), gap_error, kc_error, dn_error);
 }
 
 // The condensed operator with the crossing edge-to-edge rows (D_jk = N_k at the crossing: a row
@@ -765,6 +806,111 @@ TEST(ParallelEdges, VertexOverTheRidgeIsMeasuredAgainstTheRidge) {
   for (Index line : {Index{5}, Index{6}}) {
     const Index j = s.slave_local(line);
     EXPECT_NEAR(g.gap[j] / g.D[j], -0.01, 1e-12) << "line node " << line;
+  }
+}
+
+// One master face beside the ridge (the other side's faces belong to the master body but not to
+// the master side): the ridge's normal is still its bisector, from the body's faces on both sides
+// (master_ridge_faces). So the slave edge pushed 0.01 into the ridge measures -0.01 at its line
+// nodes and at the vertex over the ridge, along a normal straight down. With the master side's
+// own averaged normals the ridge's normal was that one face's, tilted by 45 degrees: the line
+// force got a tangential part and the edge penetrated (docs/contact.md).
+TEST(ParallelEdges, RidgeNormalIsTheBisectorWithOneMasterFaceBesideIt) {
+  Patch p = make_one_sided_ridges(0.0, -0.01, 0.0);
+  const ContactSurfaces& s = p.surfaces;
+  const Index ns = s.n_slave();
+  ASSERT_EQ(s.master_faces.size(), 3u);
+  const std::vector<char> none(ns, 0);
+  const std::vector<Vec3> no_z(ns, Vec3::Zero());
+  const std::vector<Vec3> axes(ns, Vec3::UnitX());
+  const ContactGeometry g = evaluate_contact(s, p.x, no_z, none, axes, options_for(s));
+  for (Index node : {Index{5}, Index{6}, Index{7}}) {
+    const Index j = s.slave_local(node);
+    ASSERT_GT(g.D[j], 0.0) << "node " << node;
+    EXPECT_NEAR(g.gap[j] / g.D[j], -0.01, 1e-12) << "node " << node;
+    EXPECT_NEAR(g.normal[j].z(), -1.0, 1e-12) << "node " << node;
+  }
+}
+
+// A slave block resting on a master block with coincident edges (flat on flat, the rims one
+// above the other, 0.01 apart): the slave rim segments are nearly parallel to the master's rim
+// edge and are integrated along it, but the contact there is face to face, so the rim's normal
+// is the top face's, not the bisector of the master body's top and side faces. That holds
+// whether the master side holds the top faces only or the side faces too (both are the body's
+// faces at the rim; master_ridge_faces as configure_formulation sets them).
+TEST(ParallelEdges, FaceToFaceAlongARimUsesTheFacesNormal) {
+  for (bool with_side : {false, true}) {
+    SCOPED_TRACE(with_side ? "master side: top and side faces" : "master side: top faces");
+    Patch p;
+    // Master top (z = 0, y in [-1, 0]) and side (y = 0, z in [-1, 0]) faces, 3 along x, sharing
+    // the rim's nodes; slave faces at z = 0.01 over the top, normals down. Node (row, i) of each
+    // grid at 4 * row + i (the side grid's upper row is unused).
+    const auto grid = [&](auto point) {
+      const Index base = static_cast<Index>(p.x.size() / 3);
+      for (int row = 0; row < 2; ++row)
+        for (int i = 0; i < 4; ++i) {
+          const Vec3 x = point(row, i);
+          p.x.insert(p.x.end(), {x[0], x[1], x[2]});
+        }
+      return base;
+    };
+    const Index top = grid([](int row, int i) { return Vec3(i, row - 1.0, 0.0); });
+    const Index side = grid([](int row, int i) { return Vec3(i, 0.0, -1.0 + row); });
+    const Index slave = grid([](int row, int i) { return Vec3(i, row - 1.0, 0.01); });
+    const auto quads = [&](Index base, bool up) {
+      std::vector<mortar::FaceNodes> out;
+      for (int i = 0; i < 3; ++i) {
+        mortar::FaceNodes f;
+        f.type = CellType::quad4;
+        const Index a = base + i;
+        f.nodes = {a, a + 1, a + 5, a + 4};
+        const Vec3 x0(&p.x[3 * f.nodes[0]]), x1(&p.x[3 * f.nodes[1]]), x3(&p.x[3 * f.nodes[3]]);
+        const Vec3 n = (x1 - x0).cross(x3 - x0);
+        const bool points_up = up ? n.z() > 0 || n.y() > 0 : n.z() > 0;
+        if (points_up != up) std::swap(f.nodes[1], f.nodes[3]);
+        out.push_back(f);
+      }
+      return out;
+    };
+    const std::vector<mortar::FaceNodes> top_faces = quads(top, true);
+    std::vector<mortar::FaceNodes> side_faces = quads(side, true);  // outward: +y
+    for (mortar::FaceNodes& f : side_faces)  // the side's upper row is the top's rim
+      for (int k = 0; k < 4; ++k)
+        if (f.nodes[k] >= side + 4) f.nodes[k] = top + (f.nodes[k] - side);
+    std::vector<mortar::FaceNodes> master = top_faces;
+    if (with_side) master.insert(master.end(), side_faces.begin(), side_faces.end());
+    p.surfaces =
+        make_contact_surfaces(quads(slave, false), master, mortar::MultiplierKind::dual, p.x);
+    ContactSurfaces& s = p.surfaces;
+    s.formulation = Formulation::point_line_surface;
+    s.node_class.assign(s.n_slave(), 1);
+    for (int i = 0; i < 3; ++i) {  // the rims at y = 0: slave row 1, master top row 1
+      LineSegment seg;
+      seg.nodes = {s.slave_local(slave + 4 + i), s.slave_local(slave + 5 + i), -1};
+      s.segments.push_back(seg);
+      LineSegment me;
+      me.nodes = {top + 4 + i, top + 5 + i, -1};
+      s.master_segments.push_back(me);
+    }
+    for (int i = 0; i < 4; ++i)
+      s.node_class[s.slave_local(slave + 4 + i)] = (i == 0 || i == 3) ? 3 : 2;
+    assign_face_targets(s, p.x);
+    s.master_ridge_faces.assign(3, {});
+    for (int i = 0; i < 3; ++i)
+      for (int j = std::max(0, i - 1); j <= std::min(2, i + 1); ++j) {
+        s.master_ridge_faces[i].push_back(top_faces[j]);
+        s.master_ridge_faces[i].push_back(side_faces[j]);
+      }
+    const Index ns = s.n_slave();
+    const ContactGeometry g =
+        evaluate_contact(s, p.x, std::vector<Vec3>(ns, Vec3::Zero()), std::vector<char>(ns, 0),
+                         std::vector<Vec3>(ns, Vec3::UnitX()), options_for(s));
+    for (int i = 1; i < 3; ++i) {
+      const Index j = s.slave_local(slave + 4 + i);
+      ASSERT_GT(g.D[j], 0.0) << "rim node " << i;
+      EXPECT_NEAR(g.gap[j] / g.D[j], 0.01, 1e-13) << "rim node " << i;
+      EXPECT_NEAR(g.normal[j].z(), -1.0, 1e-13) << "rim node " << i;
+    }
   }
 }
 

@@ -128,6 +128,34 @@ TEST(SurfaceFeatures, TopFaceOfBlock) {
   }
 }
 
+// Each feature edge lists the body's two boundary faces at it: the top face that has it and the
+// side face across the rim (outward normals +z and the side's), for every element type.
+TEST(SurfaceFeatures, FeatureEdgesListTheBodysTwoFacesAtThem) {
+  for (CellType type : all_types) {
+    SCOPED_TRACE(fem::name(type));
+    const Mesh mesh = box(type, {3, 3, 2}, Vec3(3.0, 3.0, 2.0));
+    const auto faces = faces_of(mesh, {"zmax"});
+    const SurfaceFeatures f = detect_features(mesh, faces, {});
+    ASSERT_FALSE(f.edges.empty());
+    for (const FeatureEdge& e : f.edges) {
+      ASSERT_EQ(e.n_body_faces, 2);
+      const Vec3 a = mesh.node(e.nodes[0]), b = mesh.node(e.nodes[1]);
+      int top = 0, side = 0;
+      for (const SurfaceFace& body : e.body_faces) {
+        int has = 0;  // both end nodes of the edge are nodes of the face
+        for (Index n : body.node_ids()) has += n == e.nodes[0] || n == e.nodes[1];
+        EXPECT_EQ(has, 2);
+        bool all_top = true;
+        for (Index n : body.node_ids()) all_top = all_top && mesh.node(n)[2] > 2.0 - 1e-9;
+        top += all_top;
+        side += !all_top;
+      }
+      EXPECT_EQ(top, 1) << a.transpose() << " - " << b.transpose();
+      EXPECT_EQ(side, 1) << a.transpose() << " - " << b.transpose();
+    }
+  }
+}
+
 /// Classes of the boundary nodes of the cube [0, s]^3 from the geometry: number of coordinates at
 /// a bound 3 -> vertex, 2 -> edge, 1 -> surface.
 void expect_cube_classes(const Mesh& mesh, const SurfaceFeatures& f, double s,

@@ -69,6 +69,12 @@ struct ContactSurfaces {
   std::vector<LineSegment> segments;
   /// The master side's feature-edge segments (global node ids), for edge-to-edge contact.
   std::vector<LineSegment> master_segments;
+  /// Per master segment (empty: the master faces' averaged normals are used): the boundary faces
+  /// of the master body that define the ridge's normal field on it, those sharing the segment
+  /// and those sharing the segments that continue its feature line at its end nodes (not at a
+  /// vertex). They may lie outside the master side: a master side made of one face beside a
+  /// ridge still gets the ridge's bisector (configure_formulation).
+  std::vector<std::vector<mortar::FaceNodes>> master_ridge_faces;
   /// Per slave face: the nodes without a surface multiplier (line and point nodes).
   std::vector<mortar::NodeMask> face_removed;
   /// Per slave face (point_line_surface; empty otherwise): -1, or, for a face whose nodes are all

@@ -9,6 +9,8 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <map>
+#include <memory>
 #include <unordered_map>
 
 #include "mortise/base/error.h"
@@ -682,6 +684,117 @@ static std::vector<std::pair<Index, Index>> parallel_pairs(const ContactSurfaces
   return out;
 }
 
+/// The faces of `faces` that have both end nodes a, b of an edge (indices).
+static std::vector<Index> faces_with(std::span<const mortar::FaceNodes> faces, Index a, Index b) {
+  std::vector<Index> found;
+  for (std::size_t f = 0; f < faces.size(); ++f) {
+    bool has_a = false, has_b = false;
+    for (int i = 0; i < fem::n_vertices(faces[f].type); ++i) {
+      has_a = has_a || faces[f].nodes[i] == a;
+      has_b = has_b || faces[f].nodes[i] == b;
+    }
+    if (has_a && has_b) found.push_back(static_cast<Index>(f));
+  }
+  return found;
+}
+
+/// The direction in which `face` extends from its edge (a, b): from the edge's midpoint to the
+/// face's vertex centroid, perpendicular to the edge.
+static Vec3 extent_from_edge(const mortar::FaceNodes& face, Index a, Index b,
+                             std::span<const double> coordinates) {
+  const auto at = [&](Index global) {
+    return Vec3(Eigen::Map<const Vec3>(&coordinates[3 * global]));
+  };
+  const Vec3 xa = at(a), xb = at(b);
+  const Vec3 t = (xb - xa).normalized();
+  Vec3 c = Vec3::Zero();
+  const int n_v = fem::n_vertices(face.type);
+  for (int i = 0; i < n_v; ++i) c += at(face.nodes[i]);
+  const Vec3 d = c / n_v - 0.5 * (xa + xb);
+  return Vec3(d - d.dot(t) * t);
+}
+
+static Vec3 centre_normal(const mortar::FaceNodes& face, std::span<const double> coordinates) {
+  double c0[2];
+  centroid(face.type, c0);
+  return mortar::face_unit_normal(mortar::gather_face(face, coordinates), c0);
+}
+
+/// The normal field on a master segment for the couplings along it (nearly parallel slave
+/// segments, vertices over it), from the master *body* (ContactSurfaces::master_ridge_faces:
+/// the body's two faces at the segment and those at the segments continuing its line), so that
+/// it does not depend on which of those faces the master side holds:
+///  * edge to edge (two ridges): the averaged normals of all those faces, the ridge's bisector;
+///  * face to face along the rim (a slave face beside the slave segment and a body face F at the
+///    master segment are opposed, within 17.5 degrees, and extend from their edges to the same
+///    side: a block on a block with coincident edges): the averaged normals of F and of the
+///    faces continuing it along the line (those of the list within 17.5 degrees of F).
+/// The master faces' averaged normals for a segment without ridge faces. Each field is computed
+/// once per evaluation, with derivatives.
+class RidgeNormals {
+ public:
+  RidgeNormals(const ContactSurfaces& surfaces, std::span<const double> coordinates,
+               const mortar::NodalNormals& master_normals)
+      : surfaces_(surfaces), coordinates_(coordinates), master_normals_(master_normals) {}
+
+  /// The field for slave segment `slave_segment` along master segment `segment`.
+  const mortar::NodalNormals& of(Index segment, Index slave_segment) {
+    const auto e = static_cast<std::size_t>(segment);
+    if (e >= surfaces_.master_ridge_faces.size() || surfaces_.master_ridge_faces[e].empty())
+      return master_normals_;
+    const std::vector<mortar::FaceNodes>& ridge = surfaces_.master_ridge_faces[e];
+    const Index face = opposed_face(segment, slave_segment);
+    const std::pair<Index, Index> key{segment, face};
+    auto it = cache_.find(key);
+    if (it == cache_.end()) {
+      std::vector<mortar::FaceNodes> faces;
+      if (face < 0) {
+        faces = ridge;
+      } else {
+        const Vec3 nf = centre_normal(ridge[face], coordinates_);
+        for (const mortar::FaceNodes& g : ridge)
+          if (centre_normal(g, coordinates_).dot(nf) >= parallel_cosine) faces.push_back(g);
+      }
+      mortar::NodalNormalOptions options;
+      options.derivatives = true;
+      it = cache_
+               .emplace(key, std::make_unique<mortar::NodalNormals>(
+                                 mortar::nodal_normals(faces, coordinates_, options)))
+               .first;
+    }
+    return *it->second;
+  }
+
+ private:
+  static constexpr double parallel_cosine = 0.9537169507482269;  // cos(17.5 degrees)
+
+  /// The index (in the segment's ridge faces) of the body face at the master segment that a
+  /// slave face beside the slave segment lies on face to face; -1 if none.
+  Index opposed_face(Index segment, Index slave_segment) const {
+    const std::vector<mortar::FaceNodes>& ridge =
+        surfaces_.master_ridge_faces[static_cast<std::size_t>(segment)];
+    const LineSegment& me = surfaces_.master_segments[static_cast<std::size_t>(segment)];
+    const LineSegment& seg = surfaces_.segments[static_cast<std::size_t>(slave_segment)];
+    const Index a = surfaces_.slave_nodes[seg.nodes[0]], b = surfaces_.slave_nodes[seg.nodes[1]];
+    const Index c = me.nodes[0], d = me.nodes[1];
+    for (Index fs : faces_with(surfaces_.slave_faces, a, b)) {
+      const mortar::FaceNodes& sf = surfaces_.slave_faces[fs];
+      const Vec3 ns = centre_normal(sf, coordinates_);
+      const Vec3 ds = extent_from_edge(sf, a, b, coordinates_);
+      for (Index fm : faces_with(ridge, c, d))
+        if (ns.dot(centre_normal(ridge[fm], coordinates_)) <= -parallel_cosine &&
+            ds.dot(extent_from_edge(ridge[fm], c, d, coordinates_)) > 0.0)
+          return fm;
+    }
+    return -1;
+  }
+
+  const ContactSurfaces& surfaces_;
+  std::span<const double> coordinates_;
+  const mortar::NodalNormals& master_normals_;
+  std::map<std::pair<Index, Index>, std::unique_ptr<mortar::NodalNormals>> cache_;
+};
+
 /// Point-to-edge, for a vertex node at the end of a slave segment that is integrated along a
 /// master ridge (parallel_pairs): if its closest point on one of those ridges (`edges`) lies on
 /// it, the vertex is measured against the ridge as the segment's line rows are,
@@ -692,18 +805,18 @@ static std::vector<std::pair<Index, Index>> parallel_pairs(const ContactSurfaces
 /// none at all while it was over a convex ridge outside both faces. Returns false (the vertex
 /// keeps its point-to-segment row) when no ridge holds it.
 static bool add_point_to_edge(const ContactSurfaces& surfaces, std::span<const double> coordinates,
-                              Index j, std::span<const Index> edges, const Vec3& z_j,
-                              bool linearize_j, const Vec3& reference_axis,
-                              const mortar::NodalNormals& master_normals, ContactGeometry& g,
-                              std::vector<Triplet>& td, std::vector<Triplet>& tm) {
+                              Index j, std::span<const std::pair<Index, Index>> edges,
+                              const Vec3& z_j, bool linearize_j, const Vec3& reference_axis,
+                              RidgeNormals& ridges, ContactGeometry& g, std::vector<Triplet>& td,
+                              std::vector<Triplet>& tm) {
   const auto at = [&](Index global) {
     return Vec3(Eigen::Map<const Vec3>(&coordinates[3 * global]));
   };
   const Index gj = surfaces.slave_nodes[j];
   const Vec3 x = at(gj);
-  Index best = -1;
+  Index best = -1, best_segment = -1;
   double best_distance = INFINITY, best_theta = 0.0;
-  for (Index e : edges) {
+  for (const auto& [e, slave_segment] : edges) {
     const LineSegment& me = surfaces.master_segments[e];
     std::array<Vec3, 3> xm;
     for (int l = 0; l < me.n_nodes; ++l) xm[l] = at(me.nodes[l]);
@@ -714,6 +827,7 @@ static bool add_point_to_edge(const ContactSurfaces& surfaces, std::span<const d
     const double distance = (x - p).norm();
     if (distance < best_distance) {
       best = e;
+      best_segment = slave_segment;
       best_distance = distance;
       best_theta = theta;
     }
@@ -721,6 +835,7 @@ static bool add_point_to_edge(const ContactSurfaces& surfaces, std::span<const d
   if (best < 0) return false;
   const LineSegment& me = surfaces.master_segments[best];
   const int n_m = me.n_nodes;
+  const mortar::NodalNormals& master_normals = ridges.of(best, best_segment);
   Variables vars;
   vars.normals = &master_normals;
   vars.nodes[0] = gj;
@@ -769,7 +884,7 @@ static void add_edge_couplings(const ContactSurfaces& surfaces, std::span<const 
                                std::span<const Vec3> z, std::span<const char> linearize,
                                std::span<const Vec3> reference_axes,
                                const FeatureCouplingOptions& options,
-                               const mortar::NodalNormals& master_normals,
+                               const mortar::NodalNormals& master_normals, RidgeNormals& ridges,
                                std::span<const char> parallel, const Candidates& candidates,
                                std::span<const Crossing> crossing, ContactGeometry& g,
                                std::vector<Triplet>& td, std::vector<Triplet>& tm) {
@@ -793,10 +908,11 @@ static void add_edge_couplings(const ContactSurfaces& surfaces, std::span<const 
       for (int l = 0; l < n_m; ++l) xm[l] = at(me.nodes[l]);
       const Vec3 tmv = xm[1] - xm[0];
       if (sine_between(ts, tmv) >= parallel_sine) continue;  // crossing: below
-      // Nearly parallel: line integration along the master edge.
+      // Nearly parallel: line integration along the master edge, with the ridge's normals.
       if (!segment_coefficients(surfaces, seg, A)) continue;
+      const mortar::NodalNormals& ridge_normals = ridges.of(e, static_cast<Index>(s));
       Variables vars;
-      vars.normals = &master_normals;
+      vars.normals = &ridge_normals;
       for (int k = 0; k < n_e; ++k) vars.nodes[k] = surfaces.slave_nodes[seg.nodes[k]];
       for (int l = 0; l < n_m; ++l) vars.nodes[n_e + l] = vars.normal_nodes[l] = me.nodes[l];
       vars.n_nodes = n_e + n_m;
@@ -807,7 +923,7 @@ static void add_edge_couplings(const ContactSurfaces& surfaces, std::span<const 
       for (int l = 0; l < n_m; ++l) xm_ad[l] = seeded_point<AD>(xm[l], 3 * (n_e + l), n_d);
       std::array<V3<AD>, 3> nm_ad;
       for (int l = 0; l < n_m; ++l) {
-        const Vec3& n = master_normals.normals[master_normals.find(me.nodes[l])];
+        const Vec3& n = ridge_normals.normals[ridge_normals.find(me.nodes[l])];
         for (int c = 0; c < 3; ++c)
           nm_ad[l][c] = mortar::ad_variable(n[c], n_d, 3 * (n_e + n_m) + 3 * l + c);
       }
@@ -1028,6 +1144,7 @@ void add_feature_couplings(const ContactSurfaces& surfaces, std::span<const doub
   master_normal_options.derivatives = true;
   const mortar::NodalNormals master_normals =
       mortar::nodal_normals(masters, coordinates, master_normal_options);
+  RidgeNormals ridge_normals(surfaces, coordinates, master_normals);
 
   // Edge-to-edge pairs: slave segments against master ridges (candidates by boxes), and the
   // nearly parallel ones among them, which are integrated along the ridge. A vertex at the end
@@ -1040,15 +1157,14 @@ void add_feature_couplings(const ContactSurfaces& surfaces, std::span<const doub
       edges_present ? parallel_pairs(surfaces, coordinates, edge_pairs, options.search_radius)
                     : std::vector<std::pair<Index, Index>>{};
   std::vector<char> parallel(surfaces.segments.size(), 0);
-  std::unordered_map<Index, std::vector<Index>> ridges_of_vertex;  // slave local -> master edges
+  // Slave local vertex -> (master edge, slave segment) of the parallel pairs it ends.
+  std::unordered_map<Index, std::vector<std::pair<Index, Index>>> ridges_of_vertex;
   for (const auto& [seg, edge] : parallel_list) {
     parallel[seg] = 1;
     const LineSegment& ls = surfaces.segments[seg];
     for (int k = 0; k < 2; ++k)
-      if (surfaces.node_class[ls.nodes[k]] == 3) {
-        std::vector<Index>& list = ridges_of_vertex[ls.nodes[k]];
-        if (std::find(list.begin(), list.end(), edge) == list.end()) list.push_back(edge);
-      }
+      if (surfaces.node_class[ls.nodes[k]] == 3)
+        ridges_of_vertex[ls.nodes[k]].push_back({edge, seg});
   }
 
   for (std::size_t q = 0; q < feature_nodes.size(); ++q) {
@@ -1057,7 +1173,7 @@ void add_feature_couplings(const ContactSurfaces& surfaces, std::span<const doub
       const auto ridges = ridges_of_vertex.find(j);
       if (ridges != ridges_of_vertex.end() &&
           add_point_to_edge(surfaces, coordinates, j, ridges->second, z[j], linearize[j] != 0,
-                            reference_axes[j], master_normals, g, td, tm))
+                            reference_axes[j], ridge_normals, g, td, tm))
         continue;
     }
     const Vec3 x = position(j);
@@ -1264,7 +1380,7 @@ void add_feature_couplings(const ContactSurfaces& surfaces, std::span<const doub
   }
   if (!surfaces.master_segments.empty())
     add_edge_couplings(surfaces, coordinates, z, linearize, reference_axes, options, master_normals,
-                       parallel, edge_pairs, crossing, g, td, tm);
+                       ridge_normals, parallel, edge_pairs, crossing, g, td, tm);
 }
 
 std::vector<std::pair<Index, Index>> across_ridge_pairs(const ContactSurfaces& surfaces,
@@ -1272,46 +1388,20 @@ std::vector<std::pair<Index, Index>> across_ridge_pairs(const ContactSurfaces& s
                                                         double radius) {
   std::vector<std::pair<Index, Index>> out;
   if (surfaces.segments.empty() || surfaces.master_segments.empty()) return out;
-  const auto at = [&](Index global) {
-    return Vec3(Eigen::Map<const Vec3>(&coordinates[3 * global]));
-  };
   const Candidates candidates = edge_candidates(surfaces, coordinates, radius);
   const std::vector<std::pair<Index, Index>> pairs =
       parallel_pairs(surfaces, coordinates, candidates, radius);
   if (pairs.empty()) return out;
-  // The faces (of `faces`) that have both end nodes a, b of an edge.
-  const auto faces_with = [](std::span<const mortar::FaceNodes> faces, Index a, Index b) {
-    std::vector<Index> found;
-    for (std::size_t f = 0; f < faces.size(); ++f) {
-      bool has_a = false, has_b = false;
-      for (int i = 0; i < fem::n_vertices(faces[f].type); ++i) {
-        has_a = has_a || faces[f].nodes[i] == a;
-        has_b = has_b || faces[f].nodes[i] == b;
-      }
-      if (has_a && has_b) found.push_back(static_cast<Index>(f));
-    }
-    return found;
-  };
-  // The direction in which face f extends from the edge (a, b): from the edge's midpoint to the
-  // face's vertex centroid, perpendicular to the edge.
-  const auto extent = [&](const mortar::FaceNodes& face, Index a, Index b) {
-    const Vec3 xa = at(a), xb = at(b);
-    const Vec3 t = (xb - xa).normalized();
-    Vec3 c = Vec3::Zero();
-    const int n_v = fem::n_vertices(face.type);
-    for (int i = 0; i < n_v; ++i) c += at(face.nodes[i]);
-    const Vec3 d = c / n_v - 0.5 * (xa + xb);
-    return Vec3(d - d.dot(t) * t);
-  };
   for (const auto& [s, e] : pairs) {
     const LineSegment& seg = surfaces.segments[s];
     const LineSegment& me = surfaces.master_segments[e];
     const Index a = surfaces.slave_nodes[seg.nodes[0]], b = surfaces.slave_nodes[seg.nodes[1]];
     const Index c = me.nodes[0], d = me.nodes[1];
     for (Index fs : faces_with(surfaces.slave_faces, a, b)) {
-      const Vec3 bs = extent(surfaces.slave_faces[fs], a, b);
+      const Vec3 bs = extent_from_edge(surfaces.slave_faces[fs], a, b, coordinates);
       for (Index fm : faces_with(surfaces.master_faces, c, d))
-        if (bs.dot(extent(surfaces.master_faces[fm], c, d)) < 0.0) out.push_back({fs, fm});
+        if (bs.dot(extent_from_edge(surfaces.master_faces[fm], c, d, coordinates)) < 0.0)
+          out.push_back({fs, fm});
     }
   }
   std::sort(out.begin(), out.end());

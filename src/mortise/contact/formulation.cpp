@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <limits>
+#include <unordered_map>
 #include <vector>
 
 #include "mortise/base/log.h"
@@ -78,12 +79,42 @@ FaceTargets assign_face_targets(ContactSurfaces& s, std::span<const double> coor
   return out;
 }
 
+std::vector<std::vector<mortar::FaceNodes>> ridge_faces(const mesh::SurfaceFeatures& features) {
+  const std::vector<mesh::FeatureEdge>& edges = features.edges;
+  std::unordered_map<Index, std::vector<std::size_t>> at_node;  // end node -> segments
+  for (std::size_t e = 0; e < edges.size(); ++e)
+    for (int k = 0; k < 2; ++k) at_node[edges[e].nodes[k]].push_back(e);
+  std::vector<std::vector<mortar::FaceNodes>> out(edges.size());
+  const auto add = [](std::vector<mortar::FaceNodes>& list, const mesh::FeatureEdge& e) {
+    for (int f = 0; f < e.n_body_faces; ++f) {
+      const mortar::FaceNodes& face = e.body_faces[f];
+      const bool listed = std::any_of(list.begin(), list.end(), [&](const mortar::FaceNodes& g) {
+        return g.type == face.type && g.nodes == face.nodes;
+      });
+      if (!listed) list.push_back(face);
+    }
+  };
+  for (std::size_t e = 0; e < edges.size(); ++e) {
+    if (edges[e].n_body_faces == 0) continue;  // the averaged master normals
+    add(out[e], edges[e]);
+    // The line's continuation through an end node that is not a vertex (exactly two segments).
+    for (int k = 0; k < 2; ++k) {
+      const Index node = edges[e].nodes[k];
+      const std::vector<std::size_t>& there = at_node[node];
+      if (features.class_of(node) == mesh::NodeClass::vertex || there.size() != 2) continue;
+      add(out[e], edges[there[0] == e ? there[1] : there[0]]);
+    }
+  }
+  return out;
+}
+
 void configure_formulation(ContactSurfaces& s, const mesh::Mesh& mesh, Formulation formulation,
                            const mesh::FeatureOptions& features) {
   const Index ns = s.n_slave();
   s.formulation = formulation;  // automatic: resolved below
   s.segments.clear();
   s.master_segments.clear();
+  s.master_ridge_faces.clear();
   s.face_removed.clear();
   s.face_target.clear();
   if (formulation == Formulation::node_to_segment) {
@@ -125,13 +156,14 @@ void configure_formulation(ContactSurfaces& s, const mesh::Mesh& mesh, Formulati
   // The master's feature edges (ridges), for edge-to-edge contact: global node ids.
   mesh::FeatureOptions master_options;
   master_options.angle_degrees = features.angle_degrees;
-  for (const mesh::FeatureEdge& e :
-       mesh::detect_features(mesh, s.master_faces, master_options).edges) {
+  const mesh::SurfaceFeatures master = mesh::detect_features(mesh, s.master_faces, master_options);
+  for (const mesh::FeatureEdge& e : master.edges) {
     LineSegment seg;
     seg.n_nodes = e.n_nodes;
     seg.nodes = e.nodes;
     s.master_segments.push_back(seg);
   }
+  s.master_ridge_faces = ridge_faces(master);
   const FaceTargets targets = assign_face_targets(s, mesh.coordinates);
   if (targets.redirected > 0)
     log::debug(

@@ -5,6 +5,7 @@
 // the tests.
 #include <cstddef>
 #include <span>
+#include <vector>
 
 #include "mortise/contact/contact_geometry.h"
 #include "mortise/mesh/mesh.h"
@@ -12,13 +13,6 @@
 
 namespace mortise::contact {
 
-/// mortar: every node a surface node (unchanged). node_to_segment: every node a point node, no
-/// basis transformation. point_line_surface: feature detection on the slave (with the user's
-/// overrides in `features`) and on the master (same angle, no overrides). automatic: feature
-/// detection on the slave; point_line_surface if a feature segment has a node off symmetry
-/// planes (surfaces.normal_mask == 0; set it before), mortar otherwise. surfaces.formulation is
-/// the resolved formulation afterwards. Throws mortise::Error for bad overrides
-/// (mesh::detect_features).
 /// What assign_face_targets did.
 struct FaceTargets {
   std::size_t redirected = 0;      ///< faces without a surface node that got a target
@@ -32,6 +26,19 @@ struct FaceTargets {
 /// per mesh node) on the nearest face, across edges, that has one.
 FaceTargets assign_face_targets(ContactSurfaces& surfaces, std::span<const double> coordinates);
 
+/// Per feature segment of a master surface (ContactSurfaces::master_ridge_faces): the body's
+/// boundary faces sharing it and those sharing the segments that continue its feature line
+/// through its end nodes (an end node that is not a vertex has exactly one other segment), each
+/// face once. Empty for a segment without two body faces (averaged master normals there).
+std::vector<std::vector<mortar::FaceNodes>> ridge_faces(const mesh::SurfaceFeatures& features);
+
+/// mortar: every node a surface node (unchanged). node_to_segment: every node a point node, no
+/// basis transformation. point_line_surface: feature detection on the slave (with the user's
+/// overrides in `features`) and on the master (same angle, no overrides). automatic: feature
+/// detection on the slave; point_line_surface if a feature segment has a node off symmetry
+/// planes (surfaces.normal_mask == 0; set it before), mortar otherwise. surfaces.formulation is
+/// the resolved formulation afterwards. Throws mortise::Error for bad overrides
+/// (mesh::detect_features).
 void configure_formulation(ContactSurfaces& surfaces, const mesh::Mesh& mesh,
                            Formulation formulation, const mesh::FeatureOptions& features);
 

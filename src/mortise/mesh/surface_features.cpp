@@ -177,6 +177,12 @@ SurfaceFeatures detect_features(const Mesh& mesh, std::span<const SurfaceFace> s
     fe.nodes = se.nodes;
     fe.face = se.faces[0];
     fe.local_edge = se.local_edges[0];
+    const auto it = boundary_edge_of.find(edge_key(se.nodes[0], se.nodes[1]));
+    if (it != boundary_edge_of.end() && boundary_edges[it->second].n_faces == 2) {
+      const SurfaceEdge& be = boundary_edges[it->second];
+      for (int k = 0; k < 2; ++k) fe.body_faces[k] = boundary.faces[be.faces[k]];
+      fe.n_body_faces = 2;
+    }
     return fe;
   };
   for (std::size_t i = 0; i < slave_edges.size(); ++i) {

@@ -52,6 +52,12 @@ struct FeatureEdge {
   std::array<Index, 3> nodes{-1, -1, -1};  ///< [end0, end1, mid], global ids, in `face`'s order
   Index face = -1;      ///< index into the given slave face list (a face that has the edge)
   int local_edge = -1;  ///< its local edge number in that face (fem::edge_nodes)
+  /// The body's boundary faces sharing the edge (outward oriented; whether or not they belong to
+  /// the given face list): 2 on a manifold edge, fewer where the edge is not on the body's
+  /// boundary or is non-manifold (then none are listed). They define the normal of a ridge whose
+  /// face list holds one of its faces only (contact: docs/contact.md "Edge-to-edge").
+  std::array<SurfaceFace, 2> body_faces{};
+  int n_body_faces = 0;
 };
 
 struct SurfaceFeatures {

@@ -1,0 +1,53 @@
+# The parallel edge-to-edge example (edge_to_edge_parallel.yaml) with one face on each side of
+# the contact, on opposite sides of the edges: slave the upper cube's face upper.zmin (leaving its
+# edge to one side), master the lower cube's face lower.zmax (leaving its ridge to the other). The
+# master side then holds one of the ridge's two faces only; the ridge's normal is still its
+# bisector, taken from both boundary faces of the lower cube there (docs/contact.md,
+# "Edge-to-edge"), so the answer is that of the two-face example: line load 38043.201, constant
+# along the edge, no penetration. `python3 check.py MORTISE OUT edge_to_edge_parallel_opposite.yaml`.
+#
+# Parallel edge-to-edge contact (Farah 2018, seed 4.9.1.4): two unit cubes, each rotated 45
+# degrees about its own x-axis, so that the lower cube's top edge and the upper cube's bottom edge
+# are parallel (both along x, one above the other), d = 0.083 apart. Non-matching meshes along
+# the edges: 3 elements on the lower (master) edge, 4 on the upper (slave) one. The lower cube is
+# held at its two lower faces; the upper cube's two upper faces are moved down by d_max = 0.166
+# in 50 steps (contact from t = 0.5). Neo-Hooke, E = 2.25e6, nu = 0 (as seed 4.9.1.3). With
+# nu = 0 the state along the edges is uniform, so the line load along the contact line is
+# constant: an edge-to-edge patch test.
+#
+# Formulation point_line_surface: the slave edge is a feature line (line multipliers, vertices at
+# its ends), the master's ridge a master feature edge; each slave edge segment is integrated along
+# the ridge (1D closest points, the gap along the master's averaged normal on the ridge).
+title: "Parallel edge-to-edge contact, one face on each side"
+mesh:
+  - name: lower
+    box: {min: [-0.5, -0.5, -0.5], max: [0.5, 0.5, 0.5], divisions: [3, 3, 3], element: hex8}
+    transforms:
+      - {rotate: {axis: [1, 0, 0], angle: 45}}  # top edge: the images of y = 0.5 and z = 0.5
+  - name: upper
+    box: {min: [-0.5, -0.5, -0.5], max: [0.5, 0.5, 0.5], divisions: [4, 4, 4], element: hex8}
+    transforms:
+      - {rotate: {axis: [1, 0, 0], angle: 45}}  # bottom edge: the images of y = -0.5, z = -0.5
+      - {translate: [0, 0, 1.4972135623730951]}  # sqrt(2) + 0.083
+materials:
+  cube: {model: neo_hooke, E: 2.25e6, nu: 0.0}
+bodies:
+  lower: {blocks: [lower.box], material: cube}
+  upper: {blocks: [upper.box], material: cube}
+boundary_conditions:
+  # Lower cube: its two lower faces (the images of y = -0.5 and z = -0.5) fixed.
+  - {set: lower.ymin, components: [x, y, z], value: 0}
+  - {set: lower.zmin, components: [x, y, z], value: 0}
+  # Upper cube: its two upper faces (the images of y = 0.5 and z = 0.5) moved down by 0.166.
+  - {set: upper.ymax, components: [x, y], value: 0}
+  - {set: upper.zmax, components: [x, y], value: 0}
+  - {set: upper.ymax, components: [z], value: -0.166}
+  - {set: upper.zmax, components: [z], value: -0.166}
+interfaces:
+  - {name: edges, type: contact, slave: upper.zmin, master: lower.zmax,
+     formulation: point_line_surface}
+steps: {end_time: 1.0, n_steps: 50}
+solver:
+  # residual_abs well below the 1e-5 of the other contact examples, so that every step shows
+  # its last Newton iterations (round-off is about 3e-10 here).
+  newton: {residual_rel: 1.0e-10, residual_abs: 1.0e-9}
