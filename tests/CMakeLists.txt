@@ -88,6 +88,12 @@ if(Python3_Interpreter_FOUND)
       --face-choices ${PROJECT_BINARY_DIR}/bin/mortise
       ${PROJECT_BINARY_DIR}/edge_to_edge_parallel_face_choices)
   set_tests_properties(EdgeToEdgeParallel.AnyFaceChoiceGivesTheSameAnswer PROPERTIES TIMEOUT 600)
+  # The same on hex20 elements (3-node edge segments on both sides).
+  add_test(NAME EdgeToEdgeParallel.Hex20ConstantLineLoad
+    COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/examples/edge_to_edge_parallel/check.py
+      --spread 1e-9 ${PROJECT_BINARY_DIR}/bin/mortise ${PROJECT_BINARY_DIR}/edge_to_edge_parallel_hex20
+      ${PROJECT_SOURCE_DIR}/examples/edge_to_edge_parallel/edge_to_edge_parallel_hex20.yaml)
+  set_tests_properties(EdgeToEdgeParallel.Hex20ConstantLineLoad PROPERTIES TIMEOUT 600)
 
   # Point, line and surface multipliers condensed (the default, dual) and as a saddle point: the
   # same active sets, multipliers, line loads, point forces and displacements to 1e-10 relative

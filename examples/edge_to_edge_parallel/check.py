@@ -4,7 +4,7 @@ every step:
 
   * no slave node penetrates the lower cube (max_node_penetration <= 1e-8 x element size);
   * contact is along the edge only: every active slave node is a line or point node, and once
-    the edges touch the three inner line nodes of the slave edge are active;
+    the edges touch the inner line nodes of the slave edge (at least three) are active;
   * the line traction (line load) is the same at all active edge nodes: (max - min) <= 1e-10
     max (nu = 0: the exact line load is constant along the edge; measured: about 1e-14);
   * the normal contact force equals the reactions: slave contact force z = -(reaction z summed
@@ -20,12 +20,15 @@ every step:
 
   python3 check.py MORTISE OUT [INPUT]
   python3 check.py --face-choices MORTISE OUT [INPUT]
+  python3 check.py --spread 1e-9 MORTISE OUT edge_to_edge_parallel_hex20.yaml
 
 INPUT: the input file (default: edge_to_edge_parallel.yaml next to this script;
 edge_to_edge_parallel_opposite.yaml is the variant with one face on each side, on opposite
 sides of the edges). --face-choices runs INPUT with every choice of the faces beside the edges
 as slave and master sides (one or both of each cube's two faces there: 9 runs into OUT/<choice>)
-and checks each as above, and that all give the same normal force to 1e-10.
+and checks each as above, and that all give the same normal force to 1e-10. --spread TOL
+replaces the line load's allowed relative spread (1e-10): the hex20 variant's first contact
+step ends at the Newton tolerance with a spread of 2e-10 (1e-13 in the later steps).
 """
 import base64
 import json
@@ -38,6 +41,7 @@ import sys
 import xml.etree.ElementTree as ET
 
 H = 0.25  # slave element size
+SPREAD = 1e-10  # allowed relative spread of the line load (--spread)
 ROUND_OFF = 1e-8  # residual norms below this are round-off (the floor is about 3e-10)
 
 
@@ -105,7 +109,7 @@ def check(mortise, out, source):
     if summary["status"] != "ok":
         failures.append(f"status {summary['status']}")
     results = series(out, "results.pvd")[1:]  # [0] is the initial state
-    interface = series(out, "interface_edges.pvd")[1:]
+    interface = series(out, "interface_edges.pvd")  # one per step (no initial frame)
     first = None
     orders, constants, spreads = [], [], []
     for step, res, ifc in zip(summary["steps"], results, interface):
@@ -139,14 +143,14 @@ def check(mortise, out, source):
         z_edge = min(x[2] for x in a["Points"])
         inner = [k for k in range(len(cls)) if cls[k] == 2 and a["Points"][k][2] < z_edge + 1e-6
                  and abs(a["Points"][k][1]) < 1e-6]
-        if len(inner) != 3 or any(status[k] < 0.5 for k in inner):
+        if len(inner) < 3 or any(status[k] < 0.5 for k in inner):
             failures.append(f"step {n}: the inner edge nodes {inner} are not all active")
         loads = [math.sqrt(sum(v * v for v in lt[k])) for k in active if cls[k] == 2]
         spread = (max(loads) - min(loads)) / max(loads)
         spreads.append(spread)
-        if not spread <= 1e-10:
+        if not spread <= SPREAD:
             failures.append(f"step {n}: line traction {min(loads)} ... {max(loads)}")
-        if abs(c["line_traction_max"] - c["line_traction_min"]) > 1e-10 * c["line_traction_max"]:
+        if abs(c["line_traction_max"] - c["line_traction_min"]) > SPREAD * c["line_traction_max"]:
             failures.append(f"step {n}: summary line traction spread")
         o = order(r)
         if not math.isnan(o):
@@ -178,8 +182,13 @@ INTERFACE = "slave: [upper.ymin, upper.zmin], master: [lower.ymax, lower.zmax]"
 
 
 def main(argv):
+    global SPREAD
     face_choices = "--face-choices" in argv
     argv = [a for a in argv if a != "--face-choices"]
+    if "--spread" in argv:
+        i = argv.index("--spread")
+        SPREAD = float(argv[i + 1])
+        argv = argv[:i] + argv[i + 2:]
     if len(argv) not in (3, 4):
         sys.exit(__doc__)
     mortise, out = argv[1], argv[2]

@@ -17,6 +17,14 @@
 namespace mortise::contact {
 namespace {
 
+/// A slave node counts as covered by the master side (a candidate for the active set, its
+/// weighted gap / D a gap) when D_jj exceeds this times h^2, about 1e-3 of a fully covered
+/// node's D. Below it the node's support overlaps the master side in a sliver far from the
+/// node, and weighted gap / D extrapolates the gap from that sliver to the node: with the
+/// consistent dual basis of a quad8 face that gave -1500 for a node 0.5 above the master
+/// (crossed hex20 edges), which then became active with a multiplier of 2e8.
+constexpr double covered_fraction = 1e-4;
+
 std::vector<mortar::FaceNodes> faces_of(const mesh::Mesh& mesh,
                                         std::span<const mesh::SideSet* const> sets) {
   return mesh::extract_surface(mesh, sets).faces;
@@ -130,7 +138,7 @@ ContactInterface::ContactInterface(const mesh::Mesh& mesh, const ContactSpec& sp
       evaluate_contact(surfaces_, mesh.coordinates, z_, none, axes_, options_);
   Index worst = -1;
   for (Index j = 0; j < ns; ++j) {
-    if (!(g0.D[j] > 1e-10 * h * h)) continue;
+    if (!(g0.D[j] > covered_fraction * h * h)) continue;
     const double gap = g0.gap[j] / g0.D[j];
     if (gap < -max_penetration && (worst < 0 || gap < g0.gap[worst] / g0.D[worst])) worst = j;
   }
@@ -224,7 +232,7 @@ void ContactInterface::evaluate(std::span<const double> u, std::span<const doubl
   for (Index j = 0; j < ns; ++j) {
     const double D = values.D[j];
     bool a = false;
-    if (!excluded_[j] && D > 1e-10 * h * h) {
+    if (!excluded_[j] && D > covered_fraction * h * h) {
       if (!evaluated_) {
         a = values.gap[j] / D <= initial_gap_;
       } else {
@@ -802,7 +810,7 @@ ContactState ContactInterface::state() const {
   }
   for (Index m : surfaces_.master_nodes) s.total_master_force -= nodal[m];
   for (Index j = 0; j < ns; ++j) {
-    if (g.D[j] > 1e-10 * h * h) {
+    if (g.D[j] > covered_fraction * h * h) {
       s.normal_gap[j] = g.gap[j] / g.D[j];
       s.covered[j] = 1;
     }
