@@ -563,6 +563,72 @@ Patch make_one_sided_ridges(double angle, double gap, double perturbation) {
   return p;
 }
 
+/// make_ridges on quad9 faces: two wedges of 2 x 3 quad9 faces, 3-node ridge segments [end, end,
+/// mid], the master ridge rotated by `angle` about z, `gap` below, off-ridge nodes perturbed.
+/// Slave ridge: its two ends point nodes, its other nodes (corners and mid nodes) line nodes.
+Patch make_quadratic_ridges(double angle, double gap, double perturbation) {
+  Patch p;
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> d(-perturbation, perturbation);
+  const double c = std::cos(angle * M_PI / 180), sn = std::sin(angle * M_PI / 180);
+  std::vector<mortar::FaceNodes> faces[2];
+  Index base[2];
+  const auto id = [&](int side, int row, int i) { return base[side] + 7 * row + i; };
+  for (int side = 0; side < 2; ++side) {  // 0 slave (above), 1 master (below)
+    base[side] = static_cast<Index>(p.x.size() / 3);
+    const double up = side == 0 ? 1.0 : -1.0;
+    for (int row = 0; row < 5; ++row)  // y = -1, -0.5, 0 (ridge), 0.5, 1
+      for (int i = 0; i < 7; ++i) {
+        const double x = -1.5 + 0.5 * i + (side == 1 ? 0.37 : 0.0);
+        const double y = 0.5 * row - 1.0;
+        const double zz = up * std::abs(y) + (side == 1 ? -gap : 0.0);
+        double px = x, py = y;
+        if (side == 1) {
+          px = c * x - sn * y + 0.3;
+          py = sn * x + c * y;
+        }
+        const bool ridge = row == 2;
+        p.x.insert(p.x.end(), {px + (ridge ? 0.0 : d(rng)), py + (ridge ? 0.0 : d(rng)),
+                               zz + (ridge ? 0.0 : d(rng))});
+      }
+    for (int b = 0; b < 2; ++b)
+      for (int k = 0; k < 3; ++k) {
+        const int r = 2 * b, q = 2 * k;
+        mortar::FaceNodes f;
+        f.type = CellType::quad9;
+        f.nodes = {id(side, r, q),         id(side, r, q + 2), id(side, r + 2, q + 2),
+                   id(side, r + 2, q),     id(side, r, q + 1), id(side, r + 1, q + 2),
+                   id(side, r + 2, q + 1), id(side, r + 1, q), id(side, r + 1, q + 1)};
+        const Vec3 x0(&p.x[3 * f.nodes[0]]), x1(&p.x[3 * f.nodes[1]]), x3(&p.x[3 * f.nodes[3]]);
+        const Vec3 n = (x1 - x0).cross(x3 - x0);
+        if ((side == 0 && n.z() > 0) || (side == 1 && n.z() < 0)) {  // reverse the orientation
+          const auto o = f.nodes;
+          f.nodes = {o[0], o[3], o[2], o[1], o[7], o[6], o[5], o[4], o[8]};
+        }
+        faces[side].push_back(f);
+      }
+  }
+  p.master_body = faces[1];
+  p.surfaces = make_contact_surfaces(faces[0], faces[1], mortar::MultiplierKind::dual, p.x);
+  ContactSurfaces& s = p.surfaces;
+  s.formulation = Formulation::point_line_surface;
+  s.node_class.assign(s.n_slave(), 1);
+  for (int k = 0; k < 3; ++k) {
+    LineSegment seg;
+    seg.n_nodes = 3;
+    seg.nodes = {s.slave_local(id(0, 2, 2 * k)), s.slave_local(id(0, 2, 2 * k + 2)),
+                 s.slave_local(id(0, 2, 2 * k + 1))};
+    s.segments.push_back(seg);
+    LineSegment me;
+    me.n_nodes = 3;
+    me.nodes = {id(1, 2, 2 * k), id(1, 2, 2 * k + 2), id(1, 2, 2 * k + 1)};
+    s.master_segments.push_back(me);
+  }
+  for (int i = 0; i < 7; ++i) s.node_class[s.slave_local(id(0, 2, i))] = (i == 0 || i == 6) ? 3 : 2;
+  assign_face_targets(s, p.x);
+  return p;
+}
+
 class EdgeToEdge : public ::testing::TestWithParam<double> {};
 
 // Crossing (60 degrees) and nearly parallel (5 degrees) ridges: the edge rows exist, and their
@@ -580,6 +646,22 @@ TEST_P(EdgeToEdge, LinearisationMatchesFiniteDifferences) {
 // (45 degrees): z = -0.71.
 TEST_P(EdgeToEdge, OneSidedMasterLinearisationMatchesFiniteDifferences) {
   check_edge_linearisation(make_one_sided_ridges(GetParam(), 0.01, 0.02), GetParam(), 0.7);
+}
+
+// The same on quad9 faces, 3-node segments: nearly parallel ridges (line integration along a
+// quadratic ridge, the point-to-edge rows of the vertex over it; errors about 2e-11).
+TEST(EdgeToEdgeQuadratic, ParallelLinearisationMatchesFiniteDifferences) {
+  check_edge_linearisation(make_quadratic_ridges(5.0, 0.01, 0.02), 5.0, 0.8);
+}
+
+// Known failure (docs/contact.md, "Not yet"): ridges crossing at 60 degrees on quad9 faces. The
+// crossing's own row is right (gap 0.01, derivative error 4e-12), but the line-to-segment rows of
+// the other two nodes of the slave segment that holds the crossing node (integrated against the
+// master faces on both sides of the ridge) differ from central differences by 8e-4 and 5e-3
+// (K_c: 6e-2 relative). Linear segments pass (Angles/EdgeToEdge.*). Run with
+// --gtest_also_run_disabled_tests.
+TEST(EdgeToEdgeQuadratic, DISABLED_CrossingLinearisationMatchesFiniteDifferences) {
+  check_edge_linearisation(make_quadratic_ridges(60.0, 0.01, 0.02), 60.0, 0.8);
 }
 
 void check_edge_linearisation(const Patch& p, double angle, double down) {
@@ -602,13 +684,19 @@ void check_edge_linearisation(const Patch& p, double angle, double down) {
     }
   ASSERT_GE(rows, 1);
   if (angle < 17.5) {
-    // Nearly parallel: the slave vertex at x = 1.5 (node 7) lies over the master ridge and is
-    // coupled point-to-edge, its M row on the ridge's nodes only (master nodes 16..19).
-    const Index v = s.slave_local(7);
-    ASSERT_EQ(s.node_class[v], 3);
+    // Nearly parallel: the slave vertex with the largest x lies over the master ridge and is
+    // coupled point-to-edge, its M row on the ridge's nodes only.
+    Index v = -1;
+    for (Index j = 0; j < ns; ++j)
+      if (s.node_class[j] == 3 && (v < 0 || p.x[3 * s.slave_nodes[j]] > p.x[3 * s.slave_nodes[v]]))
+        v = j;
+    ASSERT_GE(v, 0);
+    std::set<Index> ridge;
+    for (const LineSegment& me : s.master_segments)
+      for (int l = 0; l < me.n_nodes; ++l) ridge.insert(me.nodes[l]);
     ASSERT_GT(g.M.row(v).nonZeros(), 0);
     for (RowMatrix::InnerIterator it(g.M, v); it; ++it)
-      EXPECT_TRUE(s.master_nodes[it.col()] >= 16 && s.master_nodes[it.col()] <= 19)
+      EXPECT_TRUE(ridge.count(s.master_nodes[it.col()]))
           << "vertex couples to master node " << s.master_nodes[it.col()];
   }
   const Index n = static_cast<Index>(p.x.size());
