@@ -344,8 +344,14 @@ bool integrate_line_pair(int n_e, const std::array<V3<T>, 3>& x_s, const mortar:
       const T qb = (f[e][1] - f[e][0]) * 0.5;
       const T qc = f[e][2];
       if (std::abs(value_of(qa)) < 1e-12 * (std::abs(value_of(qb)) + std::abs(value_of(qc)))) {
+        // A straight segment (qa = 0 in value): the root of the linear part, plus the first-order
+        // term in qa, r = r0 - qa r0^2 / qb. It changes the value by round-off only, but carries
+        // the root's derivative with respect to qa (curving the segment moves the breakpoint);
+        // without it the line rows of a straight quadratic segment crossing a face edge were
+        // linearised wrongly (up to 5e-3 off in the quad9 crossing FD check).
         if (std::abs(value_of(qb)) < 1e-14 * scale * scale) continue;
-        const T r = -qc / qb;
+        const T r0 = -qc / qb;
+        const T r = r0 - qa * r0 * r0 / qb;
         if (std::abs(value_of(r)) < 1.0) points.push_back({value_of(r), r});
         continue;
       }
