@@ -47,12 +47,11 @@ asan: setup
 	@# condensed/saddle-point comparison of the contact patch runs it twice). The finite-difference
 	@# checks of the contact linearisation run under ASan on linear faces and on tri6 (the quad8/
 	@# quad9 ones, 75-130 s each here, walk the same code and run in the release suite; their
-	@# exact-patch and sum-rule tests stay). The nine face choices and the hex20 variant of the parallel
-	@# edge example:
-	@# release only (the example itself runs here).
+	@# exact-patch and sum-rule tests stay). The nine face choices and the hex20 variants of the
+	@# parallel and crossed edge examples: release only (the hex8 examples run here).
 	@ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=$(CURDIR)/.ci/lsan.supp \
 	  UBSAN_OPTIONS=print_stacktrace=1 ctest --preset asan \
-	  -E "Convergence|HertzStudy|Example.*(contact_patch|hertz|ironing)|SameAsSaddlePoint_contact_patch|Processes.*(contact_patch|gmsh_uniaxial|uniaxial_|meshtying)|ExamplePetsc.*curved_tie|EdgeToEdgeParallel.(AnyFaceChoice|Hex20)|(ContactGeometryCase|FeatureCouplingCase)\.(Linearisation|CondensedOperator)MatchesFiniteDifferences/(quad[89]|tri6_quad9)"
+	  -E "Convergence|HertzStudy|Example.*(contact_patch|hertz|ironing)|SameAsSaddlePoint_contact_patch|Processes.*(contact_patch|gmsh_uniaxial|uniaxial_|meshtying)|ExamplePetsc.*curved_tie|EdgeToEdgeParallel.(AnyFaceChoice|Hex20)|EdgeToEdgeCrossed.Hex20|(ContactGeometryCase|FeatureCouplingCase)\.(Linearisation|CondensedOperator)MatchesFiniteDifferences/(quad[89]|tri6_quad9)"
 
 # ThreadSanitizer on the threaded loops (assembly, stress recovery, sparsity, mesh checks, the
 # tie condensation T^T K T), with more threads than cores; clang + libomp + Archer (the tsan

@@ -75,6 +75,10 @@ if(Python3_Interpreter_FOUND)
     COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/examples/edge_to_edge_crossed/check.py
       ${PROJECT_BINARY_DIR}/bin/mortise ${PROJECT_BINARY_DIR}/edge_to_edge_crossed)
   set_tests_properties(EdgeToEdgeCrossed.ForceEqualsReaction PROPERTIES TIMEOUT 300)
+  add_test(NAME EdgeToEdgeCrossed.Hex20ForceEqualsReaction
+    COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/examples/edge_to_edge_crossed/check.py
+      --hex20 ${PROJECT_BINARY_DIR}/bin/mortise ${PROJECT_BINARY_DIR}/edge_to_edge_crossed_hex20)
+  set_tests_properties(EdgeToEdgeCrossed.Hex20ForceEqualsReaction PROPERTIES TIMEOUT 600)
   # Parallel edges (seed 4.9.1.4): line contact along the edge, no penetration, the same line
   # load at every active edge node, normal force = reactions, quadratic Newton.
   add_test(NAME EdgeToEdgeParallel.ConstantLineLoad

@@ -9,9 +9,11 @@ degrees) and edge_to_edge_crossed_45.yaml (45 degrees) and checks, at every step
   * contact reduces to a point: one active slave node once the edges touch;
   * Newton converges quadratically: the order from the last three residuals above round-off is
     above 1.6 (the only step with three is the first with contact, whose first iterate is not
-    yet asymptotic: 1.77 at 90 degrees, 2.21 at 45; later steps reach round-off in two).
+    yet asymptotic: 1.80 at 90 degrees, 2.21 at 45; later steps reach round-off in two).
 
   python3 check.py MORTISE OUT
+  python3 check.py --hex20 MORTISE OUT   (edge_to_edge_crossed_hex20.yaml instead: quadratic
+                                          segments on both edges, d_max 0.15)
 """
 import csv
 import json
@@ -71,12 +73,16 @@ def check(name, out, failures):
 
 
 def main(argv):
+    hex20 = "--hex20" in argv
+    argv = [a for a in argv if a != "--hex20"]
     if len(argv) != 3:
         sys.exit(__doc__)
     mortise, out = argv[1], argv[2]
     here = os.path.dirname(os.path.abspath(__file__))
     failures = []
-    for name in ["edge_to_edge_crossed", "edge_to_edge_crossed_45"]:
+    names = ["edge_to_edge_crossed_hex20"] if hex20 else ["edge_to_edge_crossed",
+                                                          "edge_to_edge_crossed_45"]
+    for name in names:
         target = os.path.join(out, name)
         subprocess.run([mortise, "run", os.path.join(here, name + ".yaml"), "-o", target],
                        check=True, stdout=subprocess.DEVNULL)

@@ -18,12 +18,13 @@ namespace mortise::contact {
 namespace {
 
 /// A slave node counts as covered by the master side (a candidate for the active set, its
-/// weighted gap / D a gap) when D_jj exceeds this times h^2, about 1e-3 of a fully covered
-/// node's D. Below it the node's support overlaps the master side in a sliver far from the
-/// node, and weighted gap / D extrapolates the gap from that sliver to the node: with the
-/// consistent dual basis of a quad8 face that gave -1500 for a node 0.5 above the master
-/// (crossed hex20 edges), which then became active with a multiplier of 2e8.
-constexpr double covered_fraction = 1e-4;
+/// weighted gap / D a gap) when D_jj exceeds `covered_fraction` of its D at full coverage (a
+/// surface node: int Ntilde_j dA) or `covered_fraction` h^2 (line and point nodes, whose D is a
+/// length or 1). Below it the node's support overlaps the master side in a sliver far from the
+/// node, and weighted gap / D extrapolates the gap from that sliver to the node: -1500 for a
+/// quad8 node 0.5 above the master (D = 1.5e-8), and about -1.5 for nodes 0.35-0.47 up the
+/// faces beside crossed hex20 edges (D 1e-4 ... 7e-4 of h^2), which then became active.
+constexpr double covered_fraction = 1e-2;
 
 std::vector<mortar::FaceNodes> faces_of(const mesh::Mesh& mesh,
                                         std::span<const mesh::SideSet* const> sets) {
@@ -99,6 +100,13 @@ ContactInterface::ContactInterface(const mesh::Mesh& mesh, const ContactSpec& sp
     c_node_[j] = c_n_ * (c == 3 ? h * h : c == 2 ? h : 1.0);
   }
   tributary_ = tributary_areas(surfaces_, mesh.coordinates);  // reference configuration
+  // D at full coverage: int Ntilde_j dA, Ntilde_v = N_v + alpha N_m at the vertices of a
+  // transformed edge, Ntilde_m = (1 - 2 alpha) N_m at its mid node.
+  full_D_ = tributary_;
+  for (const mortar::EdgeTransformation& e : surfaces_.edges) {
+    for (Index v : e.vertex) full_D_[v] += e.alpha * tributary_[e.mid];
+    full_D_[e.mid] -= 2.0 * e.alpha * tributary_[e.mid];
+  }
   initial_gap_ = spec.settings.initial_active_gap.value_or(1e-6 * h);
   const double radius = spec.settings.search_radius.value_or(h);
   const double max_penetration = spec.settings.max_initial_penetration.value_or(0.1 * h);
@@ -138,7 +146,7 @@ ContactInterface::ContactInterface(const mesh::Mesh& mesh, const ContactSpec& sp
       evaluate_contact(surfaces_, mesh.coordinates, z_, none, axes_, options_);
   Index worst = -1;
   for (Index j = 0; j < ns; ++j) {
-    if (!(g0.D[j] > covered_fraction * h * h)) continue;
+    if (!covered(j, g0.D[j])) continue;
     const double gap = g0.gap[j] / g0.D[j];
     if (gap < -max_penetration && (worst < 0 || gap < g0.gap[worst] / g0.D[worst])) worst = j;
   }
@@ -176,6 +184,13 @@ void ContactInterface::setup_formulation(const mesh::Mesh& mesh, const ContactSp
       "{} master edge segments",
       name_, automatic ? "formulation auto: " : "", n[1], n[2], n[3], surfaces_.segments.size(),
       surfaces_.master_segments.size());
+}
+
+bool ContactInterface::covered(Index j, double D) const {
+  const double h = surfaces_.h;
+  if (!(D > 1e-10 * h * h)) return false;
+  if (surfaces_.node_class[j] >= 2) return D > covered_fraction * h * h;
+  return D > covered_fraction * std::abs(full_D_[j]);
 }
 
 std::array<Index, 4> ContactInterface::class_counts() const {
@@ -232,7 +247,7 @@ void ContactInterface::evaluate(std::span<const double> u, std::span<const doubl
   for (Index j = 0; j < ns; ++j) {
     const double D = values.D[j];
     bool a = false;
-    if (!excluded_[j] && D > covered_fraction * h * h) {
+    if (!excluded_[j] && covered(j, D)) {
       if (!evaluated_) {
         a = values.gap[j] / D <= initial_gap_;
       } else {
@@ -810,7 +825,7 @@ ContactState ContactInterface::state() const {
   }
   for (Index m : surfaces_.master_nodes) s.total_master_force -= nodal[m];
   for (Index j = 0; j < ns; ++j) {
-    if (g.D[j] > covered_fraction * h * h) {
+    if (covered(j, g.D[j])) {
       s.normal_gap[j] = g.gap[j] / g.D[j];
       s.covered[j] = 1;
     }

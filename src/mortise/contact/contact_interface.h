@@ -194,6 +194,9 @@ class ContactInterface {
   double c_n_ = 1.0;
   std::vector<double> c_node_;     ///< c_n scaled per multiplier class (units of D z / gap)
   std::vector<double> tributary_;  ///< per slave node: int N_k dA (reference), for NTS tractions
+  std::vector<double> full_D_;     ///< per slave node: int Ntilde_k dA (reference): D when covered
+  /// Whether node j with D_jj = D counts as covered (contact_interface.cpp, covered_fraction).
+  bool covered(Index j, double D) const;
   double initial_gap_ = 0.0;
   std::vector<unsigned char> prescribed_;  ///< per slave node: prescribed components
   std::vector<Vec3> axes_;                 ///< per slave node: tangent frame reference axis

@@ -1045,12 +1045,46 @@ static void add_edge_couplings(const ContactSurfaces& surfaces, std::span<const 
     if (it == ends.end() || it->second.size() != 2) return node;
     return it->second[0] == other ? it->second[1] : it->second[0];
   };
+  // Quadratic segments: the segments (global nodes [end, end, mid]) ending at each node, for the
+  // continuous tangent across their shared nodes (below).
+  std::vector<std::array<Index, 3>> slave_quadratic, master_quadratic;
+  std::unordered_map<Index, std::vector<int>> slave_at, master_at;  // end node -> segments
+  for (const LineSegment& seg : surfaces.segments)
+    if (seg.n_nodes == 3) {
+      const std::array<Index, 3> g3{surfaces.slave_nodes[seg.nodes[0]],
+                                    surfaces.slave_nodes[seg.nodes[1]],
+                                    surfaces.slave_nodes[seg.nodes[2]]};
+      for (int k = 0; k < 2; ++k)
+        slave_at[g3[k]].push_back(static_cast<int>(slave_quadratic.size()));
+      slave_quadratic.push_back(g3);
+    }
+  for (const LineSegment& seg : surfaces.master_segments)
+    if (seg.n_nodes == 3) {
+      for (int k = 0; k < 2; ++k)
+        master_at[seg.nodes[k]].push_back(static_cast<int>(master_quadratic.size()));
+      master_quadratic.push_back(seg.nodes);
+    }
+  // The segment continuing the line of `own` (global [end, end, mid]) through its end k: the
+  // other segment ending there if exactly two do; nullptr if none.
+  const auto continuation = [](const std::vector<std::array<Index, 3>>& segments,
+                               const std::unordered_map<Index, std::vector<int>>& at_node,
+                               const std::array<Index, 3>& own,
+                               int k) -> const std::array<Index, 3>* {
+    const auto it = at_node.find(own[k]);
+    if (it == at_node.end() || it->second.size() != 2) return nullptr;
+    for (int other_index : it->second) {
+      const std::array<Index, 3>& other = segments[static_cast<std::size_t>(other_index)];
+      if (other != own) return &other;
+    }
+    return nullptr;
+  };
   for (Index j = 0; j < ns; ++j) {
     if (crossing[j].segment < 0) continue;
     const LineSegment& seg = surfaces.segments[crossing[j].segment];
     const LineSegment& me = surfaces.master_segments[crossing[j].edge];
     const int n_e = seg.n_nodes, n_m = me.n_nodes;
     const bool smooth = n_e == 2 && n_m == 2;
+    const bool smooth_quadratic = n_e == 3 && n_m == 3;
     Variables vars;
     vars.normals = &master_normals;
     for (int k = 0; k < n_e; ++k) vars.nodes[k] = surfaces.slave_nodes[seg.nodes[k]];
@@ -1062,6 +1096,27 @@ static void add_edge_couplings(const ContactSurfaces& surfaces, std::span<const 
       vars.nodes[6] = beyond(master_ends, vars.nodes[2], vars.nodes[3]);
       vars.nodes[7] = beyond(master_ends, vars.nodes[3], vars.nodes[2]);
       vars.n_nodes = 8;
+    }
+    // Quadratic: [slave a b m | master c d m | per end (slave a, b, master c, d) the continuing
+    // segment's other two nodes, or the end node itself twice].
+    std::array<const std::array<Index, 3>*, 4> next{};
+    if (smooth_quadratic) {
+      const std::array<Index, 3> own_s{vars.nodes[0], vars.nodes[1], vars.nodes[2]};
+      const std::array<Index, 3> own_m{vars.nodes[3], vars.nodes[4], vars.nodes[5]};
+      for (int k = 0; k < 2; ++k) {
+        next[k] = continuation(slave_quadratic, slave_at, own_s, k);
+        next[2 + k] = continuation(master_quadratic, master_at, own_m, k);
+      }
+      for (int q = 0; q < 4; ++q) {
+        const Index shared = q < 2 ? own_s[q] : own_m[q - 2];
+        int slot = 0;
+        for (int i = 0; i < 3; ++i) {
+          if (next[q] && (*next[q])[i] == shared) continue;
+          if (slot < 2) vars.nodes[6 + 2 * q + slot++] = next[q] ? (*next[q])[i] : shared;
+        }
+        while (slot < 2) vars.nodes[6 + 2 * q + slot++] = shared;
+      }
+      vars.n_nodes = 14;
     }
     const int n_d = vars.n_variables();
     std::array<V3<AD>, 3> xs_ad, xm_ad;
@@ -1089,6 +1144,41 @@ static void add_edge_couplings(const ContactSurfaces& surfaces, std::span<const 
                                                              : V3<AD>(xo[3] - xm_ad[0]));
       ts = ta * ((1.0 - eta) * 0.5) + tb * ((1.0 + eta) * 0.5);
       tmv = tc * ((1.0 - theta) * 0.5) + tdm * ((1.0 + theta) * 0.5);
+    }
+    if (smooth_quadratic) {
+      // A tangent continuous across the segments' shared nodes: the unit tangent plus, blended
+      // linearly from each end, the difference between the end's averaged unit tangent (own and
+      // the continuing segment's) and its own unit tangent there.
+      const auto unit = [](const V3<AD>& v) { return V3<AD>(v / sqrt(v.dot(v))); };
+      std::array<V3<AD>, 8> xo;
+      for (int k = 0; k < 8; ++k) xo[k] = seeded_point<AD>(at(vars.nodes[6 + k]), 3 * (6 + k), n_d);
+      const auto smoothed = [&](const std::array<V3<AD>, 3>& x, const std::array<Index, 3>& own,
+                                int q0, const AD& param) {
+        std::array<V3<AD>, 2> end_unit, end_mean;
+        for (int k = 0; k < 2; ++k) {
+          V3<AD> p, t, tt;
+          segment_point(3, x, mortar::constant_like(k == 0 ? -1.0 : 1.0, x[0][0]), p, t, tt);
+          end_unit[k] = unit(t);
+          end_mean[k] = end_unit[k];
+          const std::array<Index, 3>* nb = next[q0 + k];
+          if (!nb) continue;
+          // The continuing segment's nodes in its own order; its tangent at the shared end,
+          // oriented along this segment (from end 0 to end 1).
+          std::array<V3<AD>, 3> xg;
+          int slot = 0;
+          for (int i = 0; i < 3; ++i) xg[i] = (*nb)[i] == own[k] ? x[k] : xo[2 * (q0 + k) + slot++];
+          const bool starts_here = (*nb)[0] == own[k];
+          segment_point(3, xg, mortar::constant_like(starts_here ? -1.0 : 1.0, x[0][0]), p, t, tt);
+          const double sign = (k == 1) == starts_here ? 1.0 : -1.0;
+          end_mean[k] = unit(V3<AD>(end_unit[k] + unit(t) * sign));
+        }
+        V3<AD> p, t, tt;
+        segment_point(3, x, param, p, t, tt);
+        return V3<AD>(unit(t) + (end_mean[0] - end_unit[0]) * ((1.0 - param) * 0.5) +
+                      (end_mean[1] - end_unit[1]) * ((1.0 + param) * 0.5));
+      };
+      ts = smoothed(xs_ad, {vars.nodes[0], vars.nodes[1], vars.nodes[2]}, 0, eta);
+      tmv = smoothed(xm_ad, {vars.nodes[3], vars.nodes[4], vars.nodes[5]}, 2, theta);
     }
     V3<AD> nc = ts.cross(tmv);
     nc = nc / sqrt(nc.dot(nc));
