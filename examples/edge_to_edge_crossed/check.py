@@ -12,7 +12,8 @@ degrees) and edge_to_edge_crossed_45.yaml (45 degrees) and checks, at every step
     yet asymptotic: 1.80 at 90 degrees, 2.21 at 45; later steps reach round-off in two).
 
   python3 check.py MORTISE OUT
-  python3 check.py --hex20 MORTISE OUT   (edge_to_edge_crossed_hex20.yaml instead: quadratic
+  python3 check.py --hex20 MORTISE OUT   (edge_to_edge_crossed_hex20.yaml and
+                                          edge_to_edge_crossed_45_hex20.yaml instead: quadratic
                                           segments on both edges, d_max 0.15)
 """
 import csv
@@ -80,8 +81,8 @@ def main(argv):
     mortise, out = argv[1], argv[2]
     here = os.path.dirname(os.path.abspath(__file__))
     failures = []
-    names = ["edge_to_edge_crossed_hex20"] if hex20 else ["edge_to_edge_crossed",
-                                                          "edge_to_edge_crossed_45"]
+    names = (["edge_to_edge_crossed_hex20", "edge_to_edge_crossed_45_hex20"] if hex20 else
+             ["edge_to_edge_crossed", "edge_to_edge_crossed_45"])
     for name in names:
         target = os.path.join(out, name)
         subprocess.run([mortise, "run", os.path.join(here, name + ".yaml"), "-o", target],

@@ -275,8 +275,13 @@ void evaluate_contact(const ContactSurfaces& surfaces, std::span<const double> c
   // Integration points of every pair (values), grouped by slave face; for the linearised faces
   // only which pairs overlap (the face loop integrates them with derivatives itself).
   mortar::InterfacePointsOptions point_options = options.points;
+  // Surface pairs only where the face-centre normals are within about 72.5 degrees of opposed
+  // (n_s . n_m < -0.3). With 84 degrees (-0.1), the quad8 faces beside crossed hex20 edges at 45
+  // degrees were integrated against master faces they meet at 82 degrees: half-covered corner
+  // nodes got weighted gap / D = -0.042 and the set-up reported an initial penetration although
+  // the bodies were 0.083 apart (docs/contact.md).
   point_options.opposing_only = true;
-  point_options.opposing_limit = 0.1;
+  point_options.opposing_limit = 0.3;
   mortar::InterfacePoints& points = workspace.points;
   mortar::integrate_interface(surfaces.slave_faces, surfaces.master_faces, coordinates,
                               point_options, points, linearized_face);
