@@ -635,7 +635,10 @@ class EdgeToEdge : public ::testing::TestWithParam<double> {};
 // gaps, normals and K_c match central differences.
 /// `down`: the least downward component of the line nodes' normals (the master's ridge below).
 /// `surface_tol`: the tolerance of the surface nodes' gap rows (the line and point rows: 1e-6).
-void check_edge_linearisation(const Patch& p, double angle, double down, double surface_tol = 1e-6);
+/// `feature_z_only`: multipliers on the line and point nodes only, so that K_c is that of the
+/// edge couplings alone.
+void check_edge_linearisation(const Patch& p, double angle, double down, double surface_tol = 1e-6,
+                              bool feature_z_only = false);
 
 TEST_P(EdgeToEdge, LinearisationMatchesFiniteDifferences) {
   check_edge_linearisation(make_ridges(GetParam(), 0.01, 0.02), GetParam(), 0.8);
@@ -659,20 +662,25 @@ TEST(EdgeToEdgeQuadratic, ParallelLinearisationMatchesFiniteDifferences) {
 // that crosses the master ridge were off by up to 5e-3 here: the breakpoint where a straight
 // 3-node segment crosses a face edge (the linear root of the quadratic crossing function) lacked
 // its derivative with respect to the segment's curvature. The surface nodes' rows (the faces
-// beside both edges, partly covered, curved by the perturbation) agree to 9e-6, not 1e-6: their
-// tolerance is 2e-5 (the surface linearisation itself is checked in contact_geometry_test).
+// beside both edges, partly covered, curved by the perturbation) agree to about 3e-6, not 1e-6:
+// their tolerance is 2e-5, and the multipliers sit on the line and point nodes only, so that K_c
+// is the edge couplings' (the surface linearisation is checked in contact_geometry_test).
 TEST(EdgeToEdgeQuadratic, CrossingLinearisationMatchesFiniteDifferences) {
   // A line node away from the crossing takes its normal from its closest master point (z -0.69).
-  check_edge_linearisation(make_quadratic_ridges(60.0, 0.01, 0.02), 60.0, 0.6, 2e-5);
+  check_edge_linearisation(make_quadratic_ridges(60.0, 0.01, 0.02), 60.0, 0.6, 2e-5, true);
 }
 
-void check_edge_linearisation(const Patch& p, double angle, double down, double surface_tol) {
+void check_edge_linearisation(const Patch& p, double angle, double down, double surface_tol,
+                              bool feature_z_only) {
   const ContactSurfaces& s = p.surfaces;
   const Index ns = s.n_slave();
   std::mt19937 rng(9);
   std::uniform_real_distribution<double> d(-1.0, 1.0);
   std::vector<Vec3> z(ns);
   for (Vec3& v : z) v = Vec3(0.1 * d(rng), 0.1 * d(rng), -1.0 + 0.1 * d(rng));
+  if (feature_z_only)
+    for (Index j = 0; j < ns; ++j)
+      if (s.node_class[j] < 2) z[j] = Vec3::Zero();
   const std::vector<char> all(ns, 1);
   ContactGeometryOptions options = options_for(s);
   const std::vector<Vec3> axes(ns, Vec3::UnitX());
