@@ -495,6 +495,35 @@ std::array<V3<double>, 3> values3(const std::array<V3<T>, 3>& x) {
   return out;
 }
 
+/// AD copies of the nodal normals of `normals` at the nodes of master segment `me` (variables
+/// from `offset`).
+std::array<V3<AD>, 3> seed_segment_normals(const LineSegment& me,
+                                           const mortar::NodalNormals& normals, int offset,
+                                           int n_d) {
+  std::array<V3<AD>, 3> out;
+  for (int l = 0; l < me.n_nodes; ++l) {
+    const Vec3& n = normals.normals[normals.find(me.nodes[l])];
+    for (int c = 0; c < 3; ++c) out[l][c] = mortar::ad_variable(n[c], n_d, offset + 3 * l + c);
+  }
+  return out;
+}
+
+/// A master segment (n_m nodes x, nodal normals nn) at theta: its shape functions Nm, point x_m
+/// and unit normal n (the interpolated nodal normals).
+void segment_frame(int n_m, const std::array<V3<AD>, 3>& x, const std::array<V3<AD>, 3>& nn,
+                   const AD& theta, AD* Nm, V3<AD>& x_m, V3<AD>& n) {
+  AD dNm[3];
+  line_shape(n_m, theta, Nm, dNm);
+  x_m = x[0] * Nm[0];
+  V3<AD> nsum = nn[0] * Nm[0];
+  for (int l = 1; l < n_m; ++l) {
+    x_m += x[l] * Nm[l];
+    nsum += nn[l] * Nm[l];
+  }
+  using std::sqrt;
+  n = nsum / sqrt(nsum.dot(nsum));
+}
+
 /// Closest point on a master edge (n_m nodes) of point x: theta (Newton in double, then one step
 /// in T at the solution, so that theta carries the derivatives of the converged solution).
 template <typename T>
@@ -721,9 +750,7 @@ static Vec3 extent_from_edge(const mortar::FaceNodes& face, Index a, Index b,
 }
 
 static Vec3 centre_normal(const mortar::FaceNodes& face, std::span<const double> coordinates) {
-  double c0[2];
-  centroid(face.type, c0);
-  return mortar::face_unit_normal(mortar::gather_face(face, coordinates), c0);
+  return mortar::face_centre_normal(mortar::gather_face(face, coordinates));
 }
 
 /// The normal field on a master segment for the couplings along it (nearly parallel slave
@@ -850,24 +877,14 @@ static bool add_point_to_edge(const ContactSurfaces& surfaces, std::span<const d
   vars.n_normals = n_m;
   const int n_d = vars.n_variables();
   const V3<AD> xs = seeded_point<AD>(x, 0, n_d);
-  std::array<V3<AD>, 3> xm, nm;
-  for (int l = 0; l < n_m; ++l) {
-    xm[l] = seeded_point<AD>(at(me.nodes[l]), 3 * (1 + l), n_d);
-    const Vec3& n = master_normals.normals[master_normals.find(me.nodes[l])];
-    for (int c = 0; c < 3; ++c)
-      nm[l][c] = mortar::ad_variable(n[c], n_d, 3 * (1 + n_m) + 3 * l + c);
-  }
+  std::array<V3<AD>, 3> xm;
+  for (int l = 0; l < n_m; ++l) xm[l] = seeded_point<AD>(at(me.nodes[l]), 3 * (1 + l), n_d);
+  const std::array<V3<AD>, 3> nm = seed_segment_normals(me, master_normals, 3 * (1 + n_m), n_d);
   AD theta;
   if (!edge_closest(n_m, xm, xs, best_theta, theta)) return false;
-  AD Nm[3], dNm[3];
-  line_shape(n_m, theta, Nm, dNm);
-  V3<AD> x_m = xm[0] * Nm[0], nsum = nm[0] * Nm[0];
-  for (int l = 1; l < n_m; ++l) {
-    x_m += xm[l] * Nm[l];
-    nsum += nm[l] * Nm[l];
-  }
-  using std::sqrt;
-  const V3<AD> n = nsum / sqrt(nsum.dot(nsum));
+  AD Nm[3];
+  V3<AD> x_m, n;
+  segment_frame(n_m, xm, nm, theta, Nm, x_m, n);
   const AD gap = n.dot(xs - x_m);
   g.gap[j] += gap.value();
   if (linearize_j) vars.add(gap, 1.0, g.dgap[j]);
@@ -927,12 +944,8 @@ static void add_edge_couplings(const ContactSurfaces& surfaces, std::span<const 
       std::array<V3<AD>, 3> xs_ad, xm_ad;
       for (int k = 0; k < n_e; ++k) xs_ad[k] = seeded_point<AD>(xs[k], 3 * k, n_d);
       for (int l = 0; l < n_m; ++l) xm_ad[l] = seeded_point<AD>(xm[l], 3 * (n_e + l), n_d);
-      std::array<V3<AD>, 3> nm_ad;
-      for (int l = 0; l < n_m; ++l) {
-        const Vec3& n = ridge_normals.normals[ridge_normals.find(me.nodes[l])];
-        for (int c = 0; c < 3; ++c)
-          nm_ad[l][c] = mortar::ad_variable(n[c], n_d, 3 * (n_e + n_m) + 3 * l + c);
-      }
+      const std::array<V3<AD>, 3> nm_ad =
+          seed_segment_normals(me, ridge_normals, 3 * (n_e + n_m), n_d);
       // The part of the segment whose master-edge parameter lies in [-1, 1]: theta is affine in
       // eta for straight edges (endpoints by projection; curved edges: the chord's map).
       AD th0, th1;
@@ -964,15 +977,10 @@ static void add_edge_couplings(const ContactSurfaces& surfaces, std::span<const 
           break;
         }
         guess = theta.value();
-        AD Nm[3], dNm[3], N[3], dN[3];
-        line_shape(n_m, theta, Nm, dNm);
+        AD Nm[3], N[3], dN[3];
+        V3<AD> x_m, n;
+        segment_frame(n_m, xm_ad, nm_ad, theta, Nm, x_m, n);
         line_shape(n_e, eta, N, dN);
-        V3<AD> x_m = xm_ad[0] * Nm[0], nsum = nm_ad[0] * Nm[0];
-        for (int l = 1; l < n_m; ++l) {
-          x_m += xm_ad[l] * Nm[l];
-          nsum += nm_ad[l] * Nm[l];
-        }
-        const V3<AD> n = nsum / sqrt(nsum.dot(nsum));
         const AD gap = n.dot(p - x_m);
         for (int j = 0; j < n_e; ++j) {
           for (int k = 0; k < n_e; ++k) Q(j, k) += w * N[j] * N[k];
@@ -1009,12 +1017,10 @@ static void add_edge_couplings(const ContactSurfaces& surfaces, std::span<const 
         AD theta;
         if (!edge_closest(n_m, xm_ad, xs_ad[k], 0.0, theta)) continue;
         if (std::abs(theta.value()) > 1.0 + 1e-8) continue;
-        AD Nm[3], dNm[3];
-        line_shape(n_m, theta, Nm, dNm);
-        V3<AD> nsum = nm_ad[0] * Nm[0];
-        for (int l = 1; l < n_m; ++l) nsum += nm_ad[l] * Nm[l];
-        using std::sqrt;
-        const V3<AD> n = -nsum / sqrt(nsum.dot(nsum));
+        AD Nm[3];
+        V3<AD> x_m, nm;
+        segment_frame(n_m, xm_ad, nm_ad, theta, Nm, x_m, nm);
+        const V3<AD> n = -nm;
         g.normal[jl] = mortar::vec_values(n);
         g.frame[jl] = tangent_frame(g.normal[jl], reference_axes[jl]);
         frame_derivatives(n, vars, g.frame[jl], g.dframe[jl]);
