@@ -304,8 +304,23 @@ TEST(InputReader, LinearSolverAsANameOrAMapping) {
   EXPECT_EQ(defaults.solver.linear.rtol, solver::LinearSolverSettings{}.rtol);
 }
 
+TEST(InputReader, ContactSolveChoosesThePreconditionedOrTheDirectSolve) {
+  EXPECT_TRUE(parse_problem(with(""), "c.yaml").solver.newton.structured_solve);
+  EXPECT_TRUE(parse_problem(with("solver: {contact_solve: auto}\n"), "c.yaml")
+                  .solver.newton.structured_solve);
+  EXPECT_FALSE(parse_problem(with("solver: {contact_solve: direct}\n"), "c.yaml")
+                   .solver.newton.structured_solve);
+}
+
 // ---------------------------------------------------------------------------------------------
 // Bad inputs: each names file:line:column and the key path
+
+TEST(InputReaderErrors, BadContactSolveNamesTheKeyAndTheChoices) {
+  const std::string bad = with("solver: {contact_solve: lu}\n");
+  EXPECT_THAT(error_of(bad), HasSubstr(location_of(bad, "lu") + ": 'solver.contact_solve': "
+                                                                "contact_solve must be 'auto'"));
+  EXPECT_THAT(error_of(bad), HasSubstr("got 'lu'"));
+}
 
 TEST(InputReaderErrors, BadLinearSolverSettingsNameTheKey) {
   const std::string direct_rtol = with("solver: {linear: {type: umfpack, rtol: 1e-6}}\n");

@@ -65,7 +65,10 @@ inline void run_example(const std::string& param, std::optional<contact::Formula
   EXPECT_EQ(summary["status"], "ok");
   if (linear)
     for (const auto& step : summary["steps"]) {
-      EXPECT_EQ(step["linear_solver"], solver::name(*linear));
+      // Directly, or as the inner solver of FGMRES with the contact preconditioner.
+      const std::string used = step["linear_solver"];
+      const std::string want(solver::name(*linear));
+      EXPECT_TRUE(used == want || used.rfind("fgmres+" + want + " ", 0) == 0) << used;
     }
   EXPECT_EQ(summary["steps"].size(), config.steps.times.size());
   if (formulation)

@@ -650,6 +650,37 @@ void ContactInterface::condensation(RowOperator& out) const {
   }
 }
 
+bool ContactInterface::fixed_geometry_rows(std::vector<FixedGeometryRow>& out) const {
+  out.clear();
+  if (surfaces_.formulation == Formulation::point_line_surface || !surfaces_.edges.empty() ||
+      solution_ != solver::ConstraintSolution::condensation)
+    return false;
+  const ContactGeometry& g = geometry_;
+  for (Index j = 0; j < n_slave(); ++j) {
+    if (!active_[j]) continue;
+    if (!(g.D[j] > 0)) return false;
+    FixedGeometryRow row;
+    row.node = surfaces_.slave_nodes[j];
+    for (int c = 0; c < 3; ++c) row.free[c] = !((prescribed_[j] >> c) & 1u);
+    row.n = g.normal[j];
+    row.t1 = g.frame[j].t1;
+    row.t2 = g.frame[j].t2;
+    row.slot = slots(j);
+    // The gap row's sign convention, from its own derivative at the node (D_jj n up to the
+    // geometric terms).
+    double own = 0.0;
+    const SparseRow& dg = g.dgap[j];
+    for (std::size_t k = 0; k < dg.dof.size(); ++k)
+      if (dg.dof[k] / 3 == row.node) own += dg.value[k] * row.n[dg.dof[k] % 3];
+    if (own == 0.0) return false;
+    row.gap_scale = c_node_[j] * g.D[j] * (own > 0 ? 1.0 : -1.0);
+    for (RowMatrix::InnerIterator it(g.M, j); it; ++it)
+      row.masters.emplace_back(surfaces_.master_nodes[it.col()], it.value() / g.D[j]);
+    out.push_back(std::move(row));
+  }
+  return true;
+}
+
 void ContactInterface::recover(std::span<const double> y) {
   if (surfaces_.formulation == Formulation::point_line_surface) {
     recover_general(y);

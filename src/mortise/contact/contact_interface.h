@@ -165,6 +165,22 @@ class ContactInterface {
   void condensation(RowOperator& out) const;
   /// After the solve: z from y = R^ + K^ dd at the slave dofs (global dof indexing).
   void recover(std::span<const double> y);
+  /// The condensed rows of an active slave node with the geometry held fixed (K_c, the
+  /// derivatives of D, M and the frame dropped), for a preconditioner of the condensed system
+  /// (problem/contact_preconditioner.h): the normal row (slot[0]) is
+  /// gap_scale (n . du_j - sum_m w_m n . du_m), the tangential rows (slot[1], slot[2]) are
+  /// t1 . and t2 . the node's force rows, and master m's rows receive w_m times the node's.
+  struct FixedGeometryRow {
+    Index node = 0;  ///< global
+    Vec3 n = Vec3::Zero(), t1 = Vec3::Zero(), t2 = Vec3::Zero();
+    std::array<int, 3> slot{};
+    std::array<bool, 3> free{true, true, true};  ///< components not prescribed
+    double gap_scale = 0;
+    std::vector<std::pair<Index, double>> masters;  ///< (global node, w_m = M_jm / D_jj)
+  };
+  /// The rows of the active nodes of the last evaluation. False if the condensed rows have
+  /// another form: point_line_surface, quadratic edge transformations, or a saddle point.
+  bool fixed_geometry_rows(std::vector<FixedGeometryRow>& out) const;
   /// Saddle point: the blocks at the last evaluation.
   void saddle_blocks(SaddleBlocks& out) const;
 

@@ -590,7 +590,7 @@ solver::LinearSolverSettings parse_linear_solver(const YamlNode& node) {
 }
 
 SolverConfig parse_solver(const YamlNode& node) {
-  const YamlMap map(node, {"newton", "linear", "threads"}, "solver settings");
+  const YamlMap map(node, {"newton", "linear", "contact_solve", "threads"}, "solver settings");
   SolverConfig solver;
   if (auto newton_node = map.get("newton")) {
     const YamlMap newton(
@@ -618,6 +618,18 @@ SolverConfig parse_solver(const YamlNode& node) {
                               n.increment_rel));
   }
   if (auto linear = map.get("linear")) solver.linear = parse_linear_solver(*linear);
+  if (auto mode = map.get("contact_solve")) {
+    const std::string value = map.get_string("contact_solve", "auto");
+    if (value == "auto")
+      solver.newton.structured_solve = true;
+    else if (value == "direct")
+      solver.newton.structured_solve = false;
+    else
+      mode->error(fmt::format(
+          "contact_solve must be 'auto' (FGMRES with the symmetric null-space preconditioner "
+          "where it applies) or 'direct' (factorise the condensed system), got '{}'",
+          value));
+  }
   solver.threads = map.get_int("threads", 0);
   if (solver.threads < 0)
     map.get("threads")->error(

@@ -182,6 +182,9 @@ InterfaceSystem::InterfaceSystem(const input::ProblemConfig& config, const mesh:
   B_reduced_ = B * condensation_.transformation();
   B_reduced_.makeCompressed();
   B_reduced_t_ = B_reduced_.transpose();
+  // With contact, assemble_with_contact() builds the system's pattern (and prepares the tie
+  // condensation's products when it first needs them).
+  if (!contacts_.empty()) return;
   const fem::SparseMatrix& reduced = condensation_.prepare(model.pattern());
   K_reduced_ = reduced;
   if (n_saddle_ == 0) {
@@ -293,23 +296,27 @@ void InterfaceSystem::assemble_parts(double t, const fem::Vector& x, fem::Vector
 
 void InterfaceSystem::assemble_with_contact(double t, const fem::Vector& x, fem::Vector& R,
                                             fem::SparseMatrix* K) {
-  using Triplet = Eigen::Triplet<double>;
   const fem::Vector u_r = x.head(n_reduced_);
   condensation_.expand(u_r, u_);
   // The structure, reduced by the condensed ties (always with its tangent: the contact
-  // condensation combines its rows).
+  // condensation combines its rows). Without condensed ties K_r is the structure's tangent.
   Timer phase;
   solid_.assemble(t, u_, R_full_, &K_full_);
   phases_.solid += phase.seconds();
-  if (K_reduced_.rows() != n_reduced_) K_reduced_ = condensation_.prepare(solid_.pattern());
   condensation_.reduce(R_full_, R_reduced_);
-  condensation_.reduce(K_full_, K_reduced_);
+  if (!condensation_.empty()) {
+    if (K_reduced_.rows() != n_reduced_) K_reduced_ = condensation_.prepare(solid_.pattern());
+    condensation_.reduce(K_full_, K_reduced_);
+  }
+  const fem::SparseMatrix& K_r = condensation_.empty() ? K_full_ : K_reduced_;
   R_hat_ = R_reduced_;
 
   // Contact: evaluate, stiffness, condensation row operators, saddle blocks.
-  std::vector<Triplet> kc, dl, e_rows;
-  std::vector<std::pair<Index, double>> e_rhs;
-  std::vector<Triplet> saddle;  // rows/columns of the whole system beyond the reduced block
+  kc_.clear();
+  dl_.clear();
+  e_rows_.clear();
+  e_rhs_.clear();
+  saddle_.clear();  // rows/columns of the whole system beyond the reduced block
   fem::Vector R_extra = fem::Vector::Zero(n_saddle_ + n_contact_);
   const std::span<const double> us(u_.data(), u_.size());
   for (std::size_t c = 0; c < contacts_.size(); ++c) {
@@ -322,39 +329,39 @@ void InterfaceSystem::assemble_with_contact(double t, const fem::Vector& x, fem:
     ci.evaluate(us, z);
     phases_.interfaces += phase.seconds();
     for (const contact::Triplet& k : ci.stiffness())
-      kc.emplace_back(contact_index(k.row()), contact_index(k.col()), k.value());
+      kc_.emplace_back(contact_index(k.row()), contact_index(k.col()), k.value());
     if (offset < 0) {
       contact::RowOperator op;
       ci.condensation(op);
       for (const contact::Triplet& d : op.dL)
-        dl.emplace_back(contact_index(d.row()), contact_index(d.col()), d.value());
+        dl_.emplace_back(contact_index(d.row()), contact_index(d.col()), d.value());
       for (const contact::Triplet& d : op.E)
-        e_rows.emplace_back(contact_index(d.row()), contact_index(d.col()), d.value());
-      for (const auto& [row, value] : op.e) e_rhs.emplace_back(contact_index(row), value);
+        e_rows_.emplace_back(contact_index(d.row()), contact_index(d.col()), d.value());
+      for (const auto& [row, value] : op.e) e_rhs_.emplace_back(contact_index(row), value);
     } else {
       contact::SaddleBlocks b;
       ci.saddle_blocks(b);
       const Index base = n_reduced_ + n_saddle_ + offset;
       for (const contact::Triplet& d : b.Bt)
-        saddle.emplace_back(contact_index(d.row()), base + d.col(), d.value());
+        saddle_.emplace_back(contact_index(d.row()), base + d.col(), d.value());
       for (const contact::Triplet& d : b.Cu)
-        saddle.emplace_back(base + d.row(), contact_index(d.col()), d.value());
+        saddle_.emplace_back(base + d.row(), contact_index(d.col()), d.value());
       for (const contact::Triplet& d : b.Cz)
-        saddle.emplace_back(base + d.row(), base + d.col(), d.value());
+        saddle_.emplace_back(base + d.row(), base + d.col(), d.value());
       for (const auto& [dof, value] : b.r_u) R_hat_[contact_index(dof)] += value;
       for (Index k = 0; k < ci.n_multipliers(); ++k) R_extra[n_saddle_ + offset + k] = b.r_z[k];
     }
   }
-  fem::SparseMatrix Kc(n_reduced_, n_reduced_);
-  Kc.setFromTriplets(kc.begin(), kc.end());
-  K_hat_ = K_reduced_ + Kc;
-  // K_top = K^ + dL K^ + E, R_top = R^ + dL R^ + e.
+  // K^ = K_r + K_c; K_top = K^ + dL K^ + E = K_r + X with the small X = K_c + dL K_r + dL K_c
+  // + E (dL has rows and columns only at the interfaces), so K_r is neither copied nor summed
+  // into temporaries. R_top = R^ + dL R^ + e.
+  Kc_.resize(n_reduced_, n_reduced_);
+  Kc_.setFromTriplets(kc_.begin(), kc_.end());
   fem::SparseMatrix dL(n_reduced_, n_reduced_), E(n_reduced_, n_reduced_);
-  dL.setFromTriplets(dl.begin(), dl.end());
-  E.setFromTriplets(e_rows.begin(), e_rows.end());
-  const fem::SparseMatrix K_top = fem::SparseMatrix(K_hat_ + fem::SparseMatrix(dL * K_hat_)) + E;
+  dL.setFromTriplets(dl_.begin(), dl_.end());
+  E.setFromTriplets(e_rows_.begin(), e_rows_.end());
   fem::Vector R_top = R_hat_ + dL * R_hat_;
-  for (const auto& [row, value] : e_rhs) R_top[row] += value;
+  for (const auto& [row, value] : e_rhs_) R_top[row] += value;
 
   R.resize(n_dofs());
   R.head(n_reduced_) = R_top;
@@ -365,34 +372,43 @@ void InterfaceSystem::assemble_with_contact(double t, const fem::Vector& x, fem:
     R.segment(n_reduced_, n_saddle_) = B_reduced_ * u_r;
   }
   if (!K) return;
-  std::vector<Triplet> all;
-  all.reserve(static_cast<std::size_t>(K_top.nonZeros()) + saddle.size() +
-              2 * static_cast<std::size_t>(B_reduced_.nonZeros()) + n_saddle_ + n_contact_);
-  for (int j = 0; j < K_top.outerSize(); ++j)
-    for (fem::SparseMatrix::InnerIterator it(K_top, j); it; ++it)
-      all.emplace_back(it.row(), j, it.value());
+  fem::SparseMatrix X = Kc_ + E;
+  if (dL.nonZeros() > 0) X += fem::SparseMatrix(dL * K_r) + fem::SparseMatrix(dL * Kc_);
+  X.makeCompressed();
+  // The system's small part: X, the saddle-point tying and contact blocks, and a structural
+  // diagonal (the multipliers' rows, and rows a constraint may empty).
+  extra_.clear();
+  extra_.reserve(static_cast<std::size_t>(X.nonZeros()) + saddle_.size() +
+                 2 * static_cast<std::size_t>(B_reduced_.nonZeros()) +
+                 static_cast<std::size_t>(n_dofs()));
+  for (int j = 0; j < X.outerSize(); ++j)
+    for (fem::SparseMatrix::InnerIterator it(X, j); it; ++it)
+      extra_.emplace_back(it.row(), j, it.value());
   for (int j = 0; j < B_reduced_.outerSize(); ++j)
     for (fem::SparseMatrix::InnerIterator it(B_reduced_, j); it; ++it) {
-      all.emplace_back(n_reduced_ + it.row(), j, it.value());
-      all.emplace_back(j, n_reduced_ + it.row(), it.value());
+      extra_.emplace_back(n_reduced_ + it.row(), j, it.value());
+      extra_.emplace_back(j, n_reduced_ + it.row(), it.value());
     }
-  all.insert(all.end(), saddle.begin(), saddle.end());
-  for (Index i = n_reduced_; i < n_dofs(); ++i) all.emplace_back(i, i, 0.0);  // structural
-  for (Index i = 0; i < n_reduced_; ++i) all.emplace_back(i, i, 0.0);         // diagonal
-  K->resize(n_dofs(), n_dofs());
-  K->setFromTriplets(all.begin(), all.end());
+  extra_.insert(extra_.end(), saddle_.begin(), saddle_.end());
+  for (Index i = 0; i < n_dofs(); ++i) extra_.emplace_back(i, i, 0.0);
+  fem::SparseMatrix small(n_dofs(), n_dofs());
+  small.setFromTriplets(extra_.begin(), extra_.end());
+  small.makeCompressed();
   // The pattern follows the active set and the contact geometry. Keeping it as the union of
   // every pattern seen (explicit zeros elsewhere) lets the linear solver reuse its symbolic
-  // analysis once the union has settled, instead of re-ordering at every active-set change.
-  if (pattern_union_.rows() == K->rows()) {
-    fem::SparseMatrix merged = pattern_union_ + *K;
-    *K = std::move(merged);
-    if (K->nonZeros() != pattern_union_.nonZeros()) pattern_union_ = *K;
-  } else {
-    pattern_union_ = *K;
+  // analysis once the union has settled, instead of re-ordering at every active-set change;
+  // it is rebuilt only when an entry falls outside it.
+  if (!has_pattern(*K, contact_pattern_)) {
+    if (contact_pattern_.empty())
+      fem::grow_pattern(contact_pattern_, n_dofs(), n_dofs(), K_r, small);
+    fem::adopt_pattern(contact_pattern_, *K);
   }
-  pattern_union_.coeffs().setZero();
-  K->makeCompressed();
+  if (!fem::sum_into_pattern(K_r, small, *K)) {
+    fem::grow_pattern(contact_pattern_, n_dofs(), n_dofs(), K_r, small);
+    fem::adopt_pattern(contact_pattern_, *K);
+    [[maybe_unused]] const bool fits = fem::sum_into_pattern(K_r, small, *K);
+    MORTISE_ASSERT(fits, "the grown contact pattern holds the system");
+  }
 }
 
 void InterfaceSystem::update(const fem::Vector& dx, fem::Vector& x) {
@@ -401,11 +417,65 @@ void InterfaceSystem::update(const fem::Vector& dx, fem::Vector& x) {
   bool any_condensed = false;
   for (std::size_t c = 0; c < contacts_.size(); ++c) any_condensed |= contact_offset_[c] < 0;
   if (!any_condensed) return;
-  // y = R^ + K^ dd at the slave dofs gives the condensed multipliers.
-  const fem::Vector y = R_hat_ + K_hat_ * dx.head(n_reduced_);
+  // y = R^ + K^ dd at the slave dofs gives the condensed multipliers (K^ = K_r + K_c of the
+  // last assembly).
+  const fem::SparseMatrix& K_r = condensation_.empty() ? K_full_ : K_reduced_;
+  const fem::Vector dd = dx.head(n_reduced_);
+  const fem::Vector y = R_hat_ + K_r * dd + Kc_ * dd;
   const std::vector<double> y_full = to_full(y);
   for (std::size_t c = 0; c < contacts_.size(); ++c)
     if (contact_offset_[c] < 0) contacts_[c]->recover(y_full);
+}
+
+const solver::Preconditioner* InterfaceSystem::preconditioner(std::span<const char> is_prescribed,
+                                                              solver::LinearSolver& linear) {
+  if (contacts_.empty()) return nullptr;
+  // Why not, said once per run (the summary's linear_solver tells what each step used).
+  const auto refuse = [&](std::string_view why) -> const solver::Preconditioner* {
+    if (!preconditioner_refusal_reported_)
+      log::detail("contact: condensed systems factorised directly ({})", why);
+    preconditioner_refusal_reported_ = true;
+    return nullptr;
+  };
+  if (n_saddle_ > 0 || n_contact_ > 0) return refuse("multipliers as unknowns");
+  if (preconditioner_failures_ >= 2) return refuse("FGMRES failed twice in a row");
+  if (!solid_.tangent_is_symmetric())
+    return refuse("the structure's tangent is not symmetric, e.g. follower pressure");
+  std::vector<ContactPreconditioner::Row> rows;
+  std::vector<contact::ContactInterface::FixedGeometryRow> fixed;
+  const auto dofs = [&](Index node) {
+    return std::array<Index, 3>{contact_index(3 * node), contact_index(3 * node + 1),
+                                contact_index(3 * node + 2)};
+  };
+  for (const auto& c : contacts_) {
+    if (!c->fixed_geometry_rows(fixed))
+      return refuse("point_line_surface, or quadratic faces' edge transformations");
+    for (const auto& f : fixed) {
+      ContactPreconditioner::Row row;
+      row.dof = dofs(f.node);
+      row.n = f.n;
+      row.t1 = f.t1;
+      row.t2 = f.t2;
+      row.slot = f.slot;
+      row.free = f.free;
+      row.gap_scale = f.gap_scale;
+      for (const auto& [node, w] : f.masters) row.masters.emplace_back(dofs(node), w);
+      rows.push_back(std::move(row));
+    }
+  }
+  const fem::SparseMatrix& K_r = condensation_.empty() ? K_full_ : K_reduced_;
+  if (!contact_preconditioner_.setup(K_r, std::move(rows), is_prescribed, linear))
+    return refuse(
+        "an active node's normal along prescribed directions, or a node both slave and master");
+  return &contact_preconditioner_;
+}
+
+void InterfaceSystem::preconditioner_result(bool converged) {
+  preconditioner_failures_ = converged ? 0 : preconditioner_failures_ + 1;
+  if (preconditioner_failures_ == 2)
+    log::info(
+        "contact: FGMRES with the symmetric null-space preconditioner failed twice in a row; "
+        "the condensed systems are factorised directly from now on");
 }
 
 bool InterfaceSystem::state_converged() const {
@@ -589,33 +659,24 @@ std::vector<double> InterfaceSystem::multiplier_field(
 }
 
 InterfaceSystem::PatternSnapshot InterfaceSystem::contact_pattern() const {
-  PatternSnapshot p;
-  if (pattern_union_.rows() == 0 || !pattern_union_.isCompressed()) return p;
-  p.rows = static_cast<Index>(pattern_union_.rows());
-  p.cols = static_cast<Index>(pattern_union_.cols());
-  p.outer.assign(pattern_union_.outerIndexPtr(),
-                 pattern_union_.outerIndexPtr() + pattern_union_.cols() + 1);
-  p.inner.assign(pattern_union_.innerIndexPtr(),
-                 pattern_union_.innerIndexPtr() + pattern_union_.nonZeros());
-  return p;
+  return contact_pattern_;
 }
 
 void InterfaceSystem::restore_contact_pattern(const PatternSnapshot& p) {
   if (p.rows == 0) return;
-  MORTISE_CHECK(static_cast<Index>(p.outer.size()) == p.cols + 1 && p.outer.front() == 0 &&
-                    static_cast<std::size_t>(p.outer.back()) == p.inner.size(),
-                "restart: the stored tangent pattern is inconsistent");
-  std::vector<Eigen::Triplet<double, int>> entries;
-  entries.reserve(p.inner.size());
-  for (Index j = 0; j < p.cols; ++j)
-    for (int k = p.outer[j]; k < p.outer[j + 1]; ++k) {
-      MORTISE_CHECK(p.inner[k] >= 0 && p.inner[k] < p.rows,
-                    "restart: the stored tangent pattern is inconsistent");
-      entries.emplace_back(p.inner[k], j, 0.0);
-    }
-  pattern_union_.resize(p.rows, p.cols);
-  pattern_union_.setFromTriplets(entries.begin(), entries.end());
-  pattern_union_.makeCompressed();
+  const auto inconsistent = [] { fail("restart: the stored tangent pattern is inconsistent"); };
+  if (p.rows != n_dofs() || p.cols != n_dofs() ||
+      static_cast<Index>(p.outer.size()) != p.cols + 1 || p.outer.front() != 0 ||
+      static_cast<std::size_t>(p.outer.back()) != p.inner.size())
+    inconsistent();
+  for (Index j = 0; j < p.cols; ++j) {
+    if (p.outer[j + 1] < p.outer[j]) inconsistent();
+    for (int k = p.outer[j]; k < p.outer[j + 1]; ++k)
+      if (p.inner[k] < 0 || p.inner[k] >= p.rows ||
+          (k > p.outer[j] && p.inner[k] <= p.inner[k - 1]))
+        inconsistent();
+  }
+  contact_pattern_ = p;
 }
 
 }  // namespace mortise::problem

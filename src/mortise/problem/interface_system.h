@@ -19,7 +19,9 @@
 #include <vector>
 
 #include "mortise/contact/contact_interface.h"
+#include "mortise/fem/pattern_sum.h"
 #include "mortise/input/problem_config.h"
+#include "mortise/problem/contact_preconditioner.h"
 #include "mortise/problem/solid_model.h"
 #include "mortise/solver/constraint_solution.h"
 #include "mortise/solver/nonlinear_problem.h"
@@ -50,6 +52,13 @@ class InterfaceSystem final : public solver::NonlinearProblem {
   std::string iteration_note() const override;
   void commit_step() override;
   void reset_step() override;
+  /// Condensed contact on a symmetric structure: the symmetric null-space preconditioner
+  /// (contact_preconditioner.h) of the last assembly's system, or nullptr where it does not
+  /// apply (saddle points, point_line_surface, quadratic edges, prescribed dofs at active
+  /// nodes, an unsymmetric structure, or after two FGMRES failures in a row).
+  const solver::Preconditioner* preconditioner(std::span<const char> is_prescribed,
+                                               solver::LinearSolver& linear) override;
+  void preconditioner_result(bool converged) override;
 
   fem::Vector initial_state() const { return fem::Vector::Zero(n_dofs()); }
   /// The rigid-body modes of the mesh in the solver's unknowns (zero on the multipliers), with
@@ -81,10 +90,7 @@ class InterfaceSystem final : public solver::NonlinearProblem {
   /// Restart (problem/restart.h): the union of the contact tangent's patterns seen so far, which
   /// decides the linear solver's ordering; restoring it makes a restarted run factorise the same
   /// matrices as the uninterrupted run, to the bit. Empty without contact.
-  struct PatternSnapshot {
-    Index rows = 0, cols = 0;
-    std::vector<int> outer, inner;  ///< compressed column storage
-  };
+  using PatternSnapshot = fem::Pattern;
   PatternSnapshot contact_pattern() const;
   void restore_contact_pattern(const PatternSnapshot& pattern);
 
@@ -110,17 +116,23 @@ class InterfaceSystem final : public solver::NonlinearProblem {
   Index n_reduced_ = 0, n_saddle_ = 0, n_contact_ = 0;
   /// Distributed (distribute() with tying): per reduced unknown, whether this process owns it.
   std::vector<char> owned_reduced_;
-  fem::SparseMatrix B_reduced_;      ///< saddle-point tying rows on the reduced unknowns
-  fem::SparseMatrix pattern_union_;  ///< contact: union of the tangent patterns so far (zeros)
+  fem::SparseMatrix B_reduced_;   ///< saddle-point tying rows on the reduced unknowns
+  fem::Pattern contact_pattern_;  ///< contact: union of the system patterns so far
   fem::SparseMatrix B_reduced_t_;
   // Work buffers.
   fem::Vector u_, R_full_, R_reduced_;
   fem::SparseMatrix K_full_, K_reduced_;
   fem::SparseMatrix pattern_;          ///< the tangent pattern without contact
   std::vector<int> reduced_in_total_;  ///< K_reduced_ entry -> entry of the system tangent
-  // Contact: the last K^ = K_r + K_c and R^ (reduced), for the multiplier recovery.
-  fem::SparseMatrix K_hat_;
+  // Contact: the last K_c and R^ = R_r (+ saddle terms), for the multiplier recovery (with
+  // K^ = K_r + K_c, K_r the structure's last tangent), and the buffers of the system's terms.
+  fem::SparseMatrix Kc_;
   fem::Vector R_hat_;
+  ContactPreconditioner contact_preconditioner_;
+  int preconditioner_failures_ = 0;  ///< FGMRES failures in a row
+  bool preconditioner_refusal_reported_ = false;
+  std::vector<Eigen::Triplet<double>> kc_, dl_, e_rows_, saddle_, extra_;
+  std::vector<std::pair<Index, double>> e_rhs_;
   AssemblyPhases phases_;
 
   /// assemble() without the bookkeeping of the condensation's time.

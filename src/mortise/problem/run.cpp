@@ -163,7 +163,8 @@ nlohmann::json step_json(const solver::StepRecord& record) {
                           {"assembly_seconds", it.assembly_seconds},
                           {"linear_seconds", it.linear_times.symbolic + it.linear_times.numeric +
                                                  it.linear_times.solve},
-                          {"krylov_iterations", it.linear_times.krylov_iterations}});
+                          {"krylov_iterations", it.linear_times.krylov_iterations},
+                          {"fgmres_iterations", it.fgmres_iterations}});
   return {{"step", record.step},
           {"time", record.time},
           {"cutbacks", record.cutbacks},
@@ -811,12 +812,14 @@ RunResult run_logged(const input::ProblemConfig& config, const RunOptions& optio
   double step_assembly = 0, step_linear = 0, extra_assembly = 0;
   InterfaceSystem::AssemblyPhases phases_before = tied.phases();  // at the last completed step
   const auto on_iteration = [&](int step, double t, const solver::IterationRecord& r) {
-    log::info("  step {:3d}  t = {:<10.6g} iter {:2d}  |R| = {:.3e}  |du| = {:.3e}{}{}", step, t,
-              r.iteration, r.residual_norm, r.increment_norm,
-              r.linear_times.krylov_iterations > 0
-                  ? fmt::format("  krylov {}", r.linear_times.krylov_iterations)
-                  : std::string(),
-              r.note.empty() ? std::string() : "  " + r.note);
+    log::info(
+        "  step {:3d}  t = {:<10.6g} iter {:2d}  |R| = {:.3e}  |du| = {:.3e}{}{}{}", step, t,
+        r.iteration, r.residual_norm, r.increment_norm,
+        r.fgmres_iterations > 0 ? fmt::format("  fgmres {}", r.fgmres_iterations) : std::string(),
+        r.linear_times.krylov_iterations > 0
+            ? fmt::format("  krylov {}", r.linear_times.krylov_iterations)
+            : std::string(),
+        r.note.empty() ? std::string() : "  " + r.note);
     if (step != history_step || r.iteration == 0) {
       for (auto& h : active_history) h = nlohmann::json::array();
       history_step = step;

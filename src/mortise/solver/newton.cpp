@@ -1,9 +1,11 @@
 #include "mortise/solver/newton.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "mortise/base/error.h"
 #include "mortise/base/timer.h"
+#include "mortise/solver/gmres.h"
 
 namespace mortise::solver {
 namespace {
@@ -71,12 +73,18 @@ NewtonResult newton_solve(NonlinearProblem& problem, double t, fem::Vector& x,
 
   fem::SparseMatrix K;
   fem::Vector R(n), rhs(n), dx(n);
+  std::string linear_solver_name;
+  // FGMRES with the problem's preconditioner: its set-up besides the factorisation (counted as
+  // numeric: it prepares the matrix factorised) and its iterations besides the inner solves
+  // (counted as solve).
+  LinearSolverTimes krylov_times;
   double residual_reference = 0;
   double last_increment = 0;
   const auto finish = [&](std::string failure) {
     result.failure = std::move(failure);
     result.converged = result.failure.empty();
     result.linear_times = linear_solver.times() - times_before;
+    result.linear_times += krylov_times;
     return result;
   };
 
@@ -135,18 +143,57 @@ NewtonResult newton_solve(NonlinearProblem& problem, double t, fem::Vector& x,
     const LinearSolverTimes linear_before = linear_solver.times();
     record.unknowns = K.rows();
     record.matrix_nonzeros = K.nonZeros();
+    LinearSolverTimes record_extra;
+    const auto spent = [&](const LinearSolverTimes& since) {
+      const LinearSolverTimes d = linear_solver.times() - since;
+      return d.symbolic + d.numeric + d.solve;
+    };
     try {
-      linear_solver.factorize(K, problem.tangent_is_symmetric());
-      // An iterative solver stops once well below the residual this iteration must reach.
-      linear_solver.solve(rhs, dx, residual_target);
+      bool solved = false;
+      Timer setup_timer;
+      const Preconditioner* preconditioner =
+          settings.structured_solve ? problem.preconditioner(is_prescribed, linear_solver)
+                                    : nullptr;
+      record_extra.numeric = setup_timer.seconds() - spent(linear_before);
+      if (preconditioner) {
+        const LinearSolverTimes before_krylov = linear_solver.times();
+        Timer krylov_timer;
+        // The exact correction of K (not symmetric) by FGMRES; the preconditioner's solves are
+        // the linear solver's. As accurate as a direct solve, or well below this iteration's
+        // target.
+        GmresSettings gs;
+        gs.tolerance = std::max(1e-13 * rhs.norm(), 1e-3 * residual_target);
+        dx.setZero(n);
+        const GmresResult g =
+            fgmres([&](const fem::Vector& v, fem::Vector& w) { w = K * v; },
+                   [&](const fem::Vector& v, fem::Vector& w) { preconditioner->apply(v, w); }, rhs,
+                   dx, gs);
+        record_extra.solve = krylov_timer.seconds() - spent(before_krylov);
+        solved = g.converged;
+        record.fgmres_iterations = g.iterations;
+        problem.preconditioner_result(solved);
+        if (solved)
+          linear_solver_name =
+              fmt::format("fgmres+{} ({})", linear_solver.backend(), preconditioner->name());
+      }
+      if (!solved) {
+        linear_solver.factorize(K, problem.tangent_is_symmetric());
+        // An iterative solver stops once well below the residual this iteration must reach.
+        linear_solver.solve(rhs, dx, residual_target);
+        linear_solver_name = std::string(linear_solver.backend());
+      }
     } catch (const Error& e) {
+      krylov_times += record_extra;
       record.linear_times = linear_solver.times() - linear_before;
+      record.linear_times += record_extra;
       result.iterations.push_back(record);
       if (observer) observer(record);
       return finish(fmt::format("iteration {}: {}", k, e.what()));
     }
+    krylov_times += record_extra;
     record.linear_times = linear_solver.times() - linear_before;
-    result.linear_backend = std::string(linear_solver.backend());
+    record.linear_times += record_extra;
+    result.linear_backend = linear_solver_name;
     record.linear_backend = result.linear_backend;
     last_increment = dx.norm();
     record.increment_norm = last_increment;

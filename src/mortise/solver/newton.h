@@ -30,6 +30,10 @@ struct NewtonSettings {
   double increment_abs = 0.0;  ///< 0: not tested
   double increment_rel = 0.0;  ///< 0: not tested
   bool tests_increment() const { return increment_abs > 0.0 || increment_rel > 0.0; }
+  /// Use the problem's preconditioner where it offers one (NonlinearProblem::preconditioner():
+  /// condensed contact), solving by FGMRES; false: always factorise the tangent (input
+  /// solver.contact_solve: direct).
+  bool structured_solve = true;
 };
 
 struct IterationRecord {
@@ -43,6 +47,8 @@ struct IterationRecord {
   Index unknowns = 0;          ///< size of the linear system solved (0 for the last record)
   Index matrix_nonzeros = 0;   ///< its stored entries
   std::string linear_backend;  ///< the backend that factorised it ("" for the last record)
+  /// FGMRES iterations with the problem's preconditioner (0: the tangent was factorised).
+  int fgmres_iterations = 0;
 };
 
 struct NewtonResult {

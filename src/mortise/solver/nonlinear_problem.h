@@ -10,6 +10,7 @@
 // be reset to before a cutback (commit_step(), reset_step()).
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "mortise/fem/sparsity.h"
@@ -20,6 +21,19 @@ namespace mortise::solver {
 struct PrescribedDofs {
   std::vector<Index> dofs;
   std::vector<double> values;
+};
+
+class LinearSolver;
+
+/// An approximate inverse of a tangent that knows the problem's structure
+/// (NonlinearProblem::preconditioner()).
+class Preconditioner {
+ public:
+  virtual ~Preconditioner() = default;
+  /// y ~ K^-1 r (y is sized by the callee).
+  virtual void apply(const fem::Vector& r, fem::Vector& y) const = 0;
+  /// For the log and summary.json.
+  virtual std::string_view name() const = 0;
 };
 
 class NonlinearProblem {
@@ -52,6 +66,17 @@ class NonlinearProblem {
   virtual void commit_step() {}
   /// The step failed: return to the last committed state (a cutback follows).
   virtual void reset_step() {}
+  /// Optional, after an assembly: an approximate inverse of its tangent K (with the prescribed
+  /// rows and columns replaced by the identity: `is_prescribed`), set up with `linear`, which
+  /// then holds the preconditioner's factorisation instead of K's. Newton solves K dx = rhs by
+  /// FGMRES with it, and factorises K itself if that does not converge. nullptr (the
+  /// default): factorise K.
+  virtual const Preconditioner* preconditioner(std::span<const char> /*is_prescribed*/,
+                                               LinearSolver& /*linear*/) {
+    return nullptr;
+  }
+  /// Newton's report on the last preconditioner(): whether FGMRES converged with it.
+  virtual void preconditioner_result(bool /*converged*/) {}
 };
 
 }  // namespace mortise::solver
