@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <span>
+#include <string_view>
 
 #include "mortise/base/error.h"
 
@@ -351,6 +353,105 @@ TEST(Stepping, StopCallbackInterrupts) {
   EXPECT_TRUE(result.interrupted);
   EXPECT_EQ(completed, 1);
   EXPECT_EQ(result.steps.size(), 1u);
+}
+
+// A problem offering a preconditioner (NonlinearProblem::preconditioner()): a good one (the
+// factorised tangent itself) and a useless one (zero), to check that Newton uses FGMRES with it,
+// reports the result, and falls back to factorising the tangent when FGMRES fails.
+class ChainWithPreconditioner final : public NonlinearProblem {
+ public:
+  explicit ChainWithPreconditioner(bool useless) : chain_(5), useless_(useless) {}
+  Index n_dofs() const override { return chain_.n_dofs(); }
+  bool tangent_is_symmetric() const override { return true; }
+  void assemble(double t, const fem::Vector& u, fem::Vector& R, fem::SparseMatrix* K) override {
+    chain_.assemble(t, u, R, K);
+    if (K) K_ = *K;
+  }
+  void prescribed(double t, PrescribedDofs& out) const override { chain_.prescribed(t, out); }
+  const Preconditioner* preconditioner(std::span<const char> is_prescribed,
+                                       LinearSolver& linear) override {
+    ++offered;
+    // The tangent as Newton will see it: prescribed rows and columns the identity.
+    for (int j = 0; j < K_.outerSize(); ++j)
+      for (fem::SparseMatrix::InnerIterator it(K_, j); it; ++it)
+        if (is_prescribed[it.row()] || is_prescribed[j]) it.valueRef() = it.row() == j ? 1 : 0;
+    linear.factorize(K_, true);
+    pc_.linear = &linear;
+    pc_.useless = useless_;
+    return &pc_;
+  }
+  void preconditioner_result(bool converged) override { (converged ? succeeded : failed) += 1; }
+  int offered = 0, succeeded = 0, failed = 0;
+
+ private:
+  struct Inverse final : Preconditioner {
+    LinearSolver* linear = nullptr;
+    bool useless = false;
+    void apply(const fem::Vector& r, fem::Vector& y) const override {
+      if (useless)
+        y = fem::Vector::Zero(r.size());
+      else
+        linear->solve(r, y);
+    }
+    std::string_view name() const override { return "test"; }
+  };
+  Chain chain_;
+  bool useless_;
+  fem::SparseMatrix K_;
+  Inverse pc_;
+};
+
+TEST(Newton, SolvesWithTheProblemsPreconditionerByFgmres) {
+  ChainWithPreconditioner problem(false);
+  fem::Vector u = fem::Vector::Zero(problem.n_dofs());
+  LinearSolver linear;
+  NewtonSettings settings;
+  settings.residual_abs = 1e-12;
+  settings.residual_rel = 0;
+  const NewtonResult result = newton_solve(problem, 2.0, u, settings, linear);
+  ASSERT_TRUE(result.converged) << result.failure;
+  EXPECT_EQ(result.linear_backend, "fgmres+cholmod (test)");
+  EXPECT_GT(problem.offered, 2);
+  EXPECT_EQ(problem.succeeded, problem.offered);
+  for (const IterationRecord& r : result.iterations)
+    if (!r.linear_backend.empty()) {
+      EXPECT_EQ(r.fgmres_iterations, 1);  // the exact inverse
+    }
+  // The same iterates as the direct solve.
+  Chain direct(5);
+  fem::Vector v = fem::Vector::Zero(direct.n_dofs());
+  LinearSolver linear2;
+  const NewtonResult reference = newton_solve(direct, 2.0, v, settings, linear2);
+  ASSERT_EQ(result.iterations.size(), reference.iterations.size());
+  EXPECT_LT((u - v).norm(), 1e-12 * v.norm());
+  // structured_solve = false: the tangent is factorised, the preconditioner never asked for.
+  ChainWithPreconditioner off(false);
+  fem::Vector w = fem::Vector::Zero(off.n_dofs());
+  settings.structured_solve = false;
+  const NewtonResult plain = newton_solve(off, 2.0, w, settings, linear);
+  ASSERT_TRUE(plain.converged);
+  EXPECT_EQ(off.offered, 0);
+  EXPECT_EQ(plain.linear_backend, "cholmod");
+}
+
+TEST(Newton, FallsBackToFactorisingTheTangentWhenFgmresFails) {
+  ChainWithPreconditioner problem(true);  // FGMRES cannot converge with a zero preconditioner
+  fem::Vector u = fem::Vector::Zero(problem.n_dofs());
+  LinearSolver linear;
+  NewtonSettings settings;
+  settings.residual_abs = 1e-12;
+  settings.residual_rel = 0;
+  const NewtonResult result = newton_solve(problem, 2.0, u, settings, linear);
+  ASSERT_TRUE(result.converged) << result.failure;
+  EXPECT_EQ(result.linear_backend, "cholmod");  // the corrections came from the factorisation
+  EXPECT_GT(problem.failed, 2);
+  EXPECT_EQ(problem.succeeded, 0);
+  Chain direct(5);
+  fem::Vector v = fem::Vector::Zero(direct.n_dofs());
+  LinearSolver linear2;
+  const NewtonResult reference = newton_solve(direct, 2.0, v, settings, linear2);
+  EXPECT_EQ(result.iterations.size(), reference.iterations.size());
+  EXPECT_LT((u - v).norm(), 1e-12 * v.norm());
 }
 
 }  // namespace

@@ -60,7 +60,8 @@ GmresResult fgmres(const LinearOperator& A, const LinearOperator& preconditioner
       }
       V[k + 1] = w / h_next;
     }
-    // x += Z y with H(0:k, 0:k) y = g(0:k).
+    // x += Z y with H(0:k, 0:k) y = g(0:k) (a zero pivot: that direction gained nothing).
+    while (k > 0 && H(k - 1, k - 1) == 0.0) --k;
     const Eigen::VectorXd y = H.topLeftCorner(k, k).triangularView<Eigen::Upper>().solve(g.head(k));
     for (int i = 0; i < k; ++i) x += y[i] * Z[i];
     const double previous = beta;
