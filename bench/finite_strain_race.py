@@ -8,7 +8,8 @@
 A beam [0, 10] x [0, 2.5] x [0, 2.5] of hex8 (full integration in both codes: CalculiX C3D8),
 E = 1000, nu = 0.3, St. Venant-Kirchhoff (CalculiX: *ELASTIC under NLGEOM), clamped at x = 0;
 the end face x = 10 is moved by w = 2.5 in z (a quarter of the length: large rotations) in 5
-equal increments. Both codes run one after the other on one thread under /usr/bin/time -v.
+equal increments, each started from the extrapolation of the last two (CalculiX's default;
+Mortise: steps.predictor: extrapolate, --predictor none for its default). Both codes run one after the other on one thread under /usr/bin/time -v.
 Recorded: wall and CPU time, peak memory, Newton iterations, and the clamp's total reaction
 force in z (CalculiX: the *NODE PRINT of RF; Mortise: its check quantity), whose relative
 difference measures how far apart the two answers are (same element, same material law, same
@@ -31,7 +32,7 @@ L, H = 10.0, 2.5
 E, NU, W, STEPS = 1000.0, 0.3, 2.5, 5
 
 
-def mortise_yaml(n, linear):
+def mortise_yaml(n, linear, predictor):
     return (f'title: "finite strain race, SVK cantilever {n[0]} x {n[1]} x {n[2]}"\n'
             f"mesh:\n  - name: beam\n    box: {{min: [0, 0, 0], max: [{L}, {H}, {H}], "
             f"divisions: {list(n)}, element: hex8}}\n"
@@ -40,7 +41,7 @@ def mortise_yaml(n, linear):
             "boundary_conditions:\n  - {set: beam.xmin, components: [x, y, z], value: 0}\n"
             "  - {set: beam.xmax, components: [x, y], value: 0}\n"
             f"  - {{set: beam.xmax, components: [z], value: {{table: [[0, 0], [1, {W}]]}}}}\n"
-            f"steps: {{end_time: 1.0, n_steps: {STEPS}}}\n"
+            f"steps: {{end_time: 1.0, n_steps: {STEPS}, predictor: {predictor}}}\n"
             "solver:\n" + (f"  linear: {linear}\n" if linear else "") +
             "  newton: {residual_rel: 1.0e-8, residual_abs: 1.0e-9}\n"
             "output: {vtu: false}\n"
@@ -95,10 +96,10 @@ def equations(n):
     return 3 * (n[0] + 1) * (n[1] + 1) * (n[2] + 1) - 6 * (n[1] + 1) * (n[2] + 1)
 
 
-def run_mortise(n, d, exe, linear, timeout):
+def run_mortise(n, d, exe, linear, predictor, timeout):
     yaml = os.path.join(d, "svk.yaml")
     with open(yaml, "w") as f:
-        f.write(mortise_yaml(n, linear))
+        f.write(mortise_yaml(n, linear, predictor))
     out = os.path.join(d, "mortise_out")
     wall, mem, rc, cpu = study.timed([exe, "run", yaml, "-o", out], d,
                                      os.path.join(d, "mortise.log"), timeout)
@@ -148,6 +149,8 @@ def main():
     ap.add_argument("--out", default=os.path.join(ROOT, "results", "finite_strain"))
     ap.add_argument("--mortise", default=os.path.join(ROOT, "build", "release", "bin", "mortise"))
     ap.add_argument("--mortise-linear", default="", help="solver.linear for Mortise (default auto)")
+    ap.add_argument("--predictor", default="extrapolate", choices=["extrapolate", "none"],
+                    help="Mortise's steps.predictor (CalculiX extrapolates)")
     ap.add_argument("--codes", nargs="+", default=["mortise", "calculix"],
                     choices=["mortise", "calculix"])
     ap.add_argument("--timeout", type=float, default=3600)
@@ -163,7 +166,8 @@ def main():
     print(f"finite_strain_race: {n[0]} x {n[1]} x {n[2]} hex8, {equations(n):,} equations")
     rows = []
     for code in a.codes:
-        r = (run_mortise(n, d, os.path.abspath(a.mortise), a.mortise_linear, a.timeout)
+        r = (run_mortise(n, d, os.path.abspath(a.mortise), a.mortise_linear, a.predictor,
+                         a.timeout)
              if code == "mortise" else run_calculix(n, d, a.timeout))
         r["equations"] = equations(n)
         rows.append(r)

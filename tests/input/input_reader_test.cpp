@@ -304,6 +304,15 @@ TEST(InputReader, LinearSolverAsANameOrAMapping) {
   EXPECT_EQ(defaults.solver.linear.rtol, solver::LinearSolverSettings{}.rtol);
 }
 
+TEST(InputReader, StepsPredictor) {
+  EXPECT_FALSE(parse_problem(with(""), "c.yaml").steps.extrapolate);
+  EXPECT_TRUE(
+      parse_problem(with("steps: {end_time: 1, n_steps: 2, predictor: extrapolate}\n"), "c.yaml")
+          .steps.extrapolate);
+  EXPECT_FALSE(parse_problem(with("steps: {end_time: 1, n_steps: 2, predictor: none}\n"), "c.yaml")
+                   .steps.extrapolate);
+}
+
 TEST(InputReader, ContactSolveChoosesThePreconditionedOrTheDirectSolve) {
   EXPECT_TRUE(parse_problem(with(""), "c.yaml").solver.newton.structured_solve);
   EXPECT_TRUE(parse_problem(with("solver: {contact_solve: auto}\n"), "c.yaml")
@@ -314,6 +323,12 @@ TEST(InputReader, ContactSolveChoosesThePreconditionedOrTheDirectSolve) {
 
 // ---------------------------------------------------------------------------------------------
 // Bad inputs: each names file:line:column and the key path
+
+TEST(InputReaderErrors, BadPredictorNamesTheKeyAndTheChoices) {
+  const std::string bad = with("steps: {end_time: 1, n_steps: 2, predictor: linear}\n");
+  EXPECT_THAT(error_of(bad), HasSubstr(location_of(bad, "linear") + ": 'steps.predictor': "
+                                                                    "predictor must be 'none'"));
+}
 
 TEST(InputReaderErrors, BadContactSolveNamesTheKeyAndTheChoices) {
   const std::string bad = with("solver: {contact_solve: lu}\n");

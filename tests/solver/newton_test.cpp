@@ -355,6 +355,33 @@ TEST(Stepping, StopCallbackInterrupts) {
   EXPECT_EQ(result.steps.size(), 1u);
 }
 
+TEST(Stepping, ExtrapolatedPredictorSavesIterationsAndGivesTheSameAnswer) {
+  // Ten equal steps of the nonlinear chain: from the second step on, each starts from the
+  // extrapolation of the last two converged states.
+  std::vector<double> times;
+  for (int k = 1; k <= 10; ++k) times.push_back(0.3 * k);
+  NewtonSettings newton;
+  newton.residual_abs = 1e-12;
+  newton.residual_rel = 0;
+  const auto iterations = [](const SteppingResult& r) {
+    int n = 0;
+    for (const StepRecord& s : r.steps) n += static_cast<int>(s.newton.iterations.size()) - 1;
+    return n;
+  };
+  Chain a(5), b(5);
+  fem::Vector ua = fem::Vector::Zero(a.n_dofs()), ub = fem::Vector::Zero(b.n_dofs());
+  LinearSolver la, lb;
+  const SteppingResult plain = run_steps(a, ua, SteppingSettings{times, 0, false}, newton, la, {});
+  const SteppingResult extrapolated =
+      run_steps(b, ub, SteppingSettings{times, 0, true}, newton, lb, {});
+  ASSERT_TRUE(plain.completed && extrapolated.completed);
+  EXPECT_EQ(plain.steps[0].newton.iterations.size(),
+            extrapolated.steps[0].newton.iterations.size());
+  EXPECT_LT(iterations(extrapolated), iterations(plain));
+  EXPECT_LT((ua - ub).norm(), 1e-12 * ua.norm());
+  EXPECT_NEAR(ub[0], 0.3, 1e-15);  // the prescribed dof is imposed, not extrapolated
+}
+
 // A problem offering a preconditioner (NonlinearProblem::preconditioner()): a good one (the
 // factorised tangent itself) and a useless one (zero), to check that Newton uses FGMRES with it,
 // reports the result, and falls back to factorising the tangent when FGMRES fails.

@@ -507,7 +507,7 @@ std::vector<Load> parse_loads(const YamlNode& node, const Context& context) {
 // steps, solver, output
 
 StepsConfig parse_steps(const YamlNode& node) {
-  const YamlMap map(node, {"end_time", "n_steps", "times", "max_cutbacks"}, "steps");
+  const YamlMap map(node, {"end_time", "n_steps", "times", "max_cutbacks", "predictor"}, "steps");
   StepsConfig steps;
   if (auto times = map.get("times")) {
     for (const char* key : {"end_time", "n_steps"})
@@ -538,6 +538,16 @@ StepsConfig parse_steps(const YamlNode& node) {
   if (steps.max_cutbacks < 0)
     map.get("max_cutbacks")
         ->error(fmt::format("max_cutbacks must be >= 0, got {}", steps.max_cutbacks));
+  if (auto predictor = map.get("predictor")) {
+    const std::string value = map.get_string("predictor", "none");
+    if (value == "extrapolate")
+      steps.extrapolate = true;
+    else if (value != "none")
+      predictor->error(
+          fmt::format("predictor must be 'none' (start each step from the last converged state) or "
+                      "'extrapolate' (from the extrapolation of the last two), got '{}'",
+                      value));
+  }
   return steps;
 }
 

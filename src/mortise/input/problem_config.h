@@ -180,6 +180,9 @@ struct Load {
 struct StepsConfig {
   std::vector<double> times = {1.0};  ///< strictly increasing, > 0; the last one is end_time
   int max_cutbacks = 5;               ///< step halvings allowed when Newton fails
+  /// Each step starts from the extrapolation of the last two converged states (`predictor:
+  /// extrapolate`) instead of the last one (`none`).
+  bool extrapolate = false;
   double end_time() const { return times.back(); }
   /// t / end_time: the factor scaling constant loads and displacements.
   double load_factor(double t) const { return t / end_time(); }

@@ -778,7 +778,8 @@ RunResult run_logged(const input::ProblemConfig& config, const RunOptions& optio
   }
 
   const solver::NewtonSettings& newton = config.solver.newton;
-  solver::SteppingSettings steps{config.steps.times, config.steps.max_cutbacks};
+  solver::SteppingSettings steps{config.steps.times, config.steps.max_cutbacks,
+                                 config.steps.extrapolate};
   solver::LinearSolver linear(config.solver.linear);
   if (linear.wants_near_null_space()) linear.set_near_null_space(tied.near_null_space());
   // Each process's rows are complete only on that process: the nodes' owners own the rows.

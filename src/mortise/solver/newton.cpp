@@ -211,6 +211,8 @@ SteppingResult run_steps(NonlinearProblem& problem, fem::Vector& x, const Steppi
   SteppingResult result;
   double t = start.time;
   int step = start.step;
+  fem::Vector x_previous;  // the converged state one step before x (extrapolation)
+  double t_previous = 0;
   for (std::size_t k = start.next_target; k < steps.times.size(); ++k) {
     const double target = steps.times[k];
     MORTISE_CHECK(target > t, "step times must increase (got {} after {})", target, t);
@@ -220,6 +222,8 @@ SteppingResult run_steps(NonlinearProblem& problem, fem::Vector& x, const Steppi
     while (t < target) {
       const double t_next = (target - t <= dt * (1 + 1e-12)) ? target : t + dt;
       fem::Vector x_try = x;
+      if (steps.extrapolate && x_previous.size() == x.size() && t > t_previous)
+        x_try += ((t_next - t) / (t - t_previous)) * (x - x_previous);
       IterationObserver on_iteration;
       if (observer.on_iteration)
         on_iteration = [&](const IterationRecord& r) {
@@ -232,6 +236,10 @@ SteppingResult run_steps(NonlinearProblem& problem, fem::Vector& x, const Steppi
       result.linear_times += nr.linear_times;
       if (nr.converged) {
         problem.commit_step();
+        if (steps.extrapolate) {
+          x_previous = x;
+          t_previous = t;
+        }
         x = x_try;
         t = t_next;
         ++step;

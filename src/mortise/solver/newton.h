@@ -88,6 +88,10 @@ struct StepRecord {
 struct SteppingSettings {
   std::vector<double> times;  ///< increasing target times (> 0); the final time is the last
   int max_cutbacks = 5;       ///< halvings allowed for one target step
+  /// Start each step's Newton iteration from the linear extrapolation of the last two converged
+  /// states, x + (t_next - t) / (t - t_prev) (x - x_prev), instead of x (from the second step
+  /// on; the first step after a restart starts from x).
+  bool extrapolate = false;
 };
 
 /// A failed attempt of step `step` from `from_time` to `failed_time`, retried with half the
