@@ -186,11 +186,10 @@ InterfaceSystem::InterfaceSystem(const input::ProblemConfig& config, const mesh:
   // condensation's products when it first needs them).
   if (!contacts_.empty()) return;
   const fem::SparseMatrix& reduced = condensation_.prepare(model.pattern());
+  // Without saddle points the system is T^T K T itself, written straight into Newton's matrix
+  // with the condensation's own pattern: no copies here.
+  if (n_saddle_ == 0) return;
   K_reduced_ = reduced;
-  if (n_saddle_ == 0) {
-    pattern_ = reduced;
-    return;
-  }
   // [K_r B_r^T; B_r 0] with a structural zero diagonal for the multipliers.
   std::vector<Eigen::Triplet<double>> triplets;
   for (int j = 0; j < reduced.outerSize(); ++j)
@@ -278,7 +277,10 @@ void InterfaceSystem::assemble_parts(double t, const fem::Vector& x, fem::Vector
     R.tail(n_saddle_) = B_reduced_ * u_r;
   }
   if (!K) return;
-  if (K->rows() != pattern_.rows() || K->nonZeros() != pattern_.nonZeros()) *K = pattern_;
+  const fem::SparseMatrix& system_pattern =
+      n_saddle_ == 0 ? condensation_.reduced_pattern() : pattern_;
+  if (K->rows() != system_pattern.rows() || K->nonZeros() != system_pattern.nonZeros())
+    *K = system_pattern;
   if (n_saddle_ == 0) {
     // Distributed: the linear solver reads of a symmetric matrix only this process's columns.
     const bool own_columns = !owned_reduced_.empty() && tangent_is_symmetric();

@@ -122,7 +122,7 @@ class InterfaceSystem final : public solver::NonlinearProblem {
   // Work buffers.
   fem::Vector u_, R_full_, R_reduced_;
   fem::SparseMatrix K_full_, K_reduced_;
-  fem::SparseMatrix pattern_;          ///< the tangent pattern without contact
+  fem::SparseMatrix pattern_;          ///< the saddle-point tying system's pattern (no contact)
   std::vector<int> reduced_in_total_;  ///< K_reduced_ entry -> entry of the system tangent
   // Contact: the last K_c and R^ = R_r (+ saddle terms), for the multiplier recovery (with
   // K^ = K_r + K_c, K_r the structure's last tangent), and the buffers of the system's terms.
