@@ -54,14 +54,14 @@ asan: setup
 	  -E "Convergence|HertzStudy|Example.*(contact_patch|hertz|ironing)|SameAsSaddlePoint_contact_patch|Processes.*(contact_patch|gmsh_uniaxial|uniaxial_|meshtying)|ExamplePetsc.*curved_tie|EdgeToEdgeParallel.(AnyFaceChoice|Hex20)|EdgeToEdgeCrossed.Hex20|(ContactGeometryCase|FeatureCouplingCase)\.(Linearisation|CondensedOperator)MatchesFiniteDifferences/(quad[89]|tri6_quad9)"
 
 # ThreadSanitizer on the threaded loops (assembly, stress recovery, sparsity, mesh checks, the
-# tie condensation T^T K T), with more threads than cores; clang + libomp + Archer (the tsan
-# presets).
+# tie condensation T^T K T, the in-place system sum), with more threads than cores; clang +
+# libomp + Archer (the tsan presets).
 TSAN_TESTS := tsan_canary problem_solid_model_test problem_stress_strain_test fem_sparsity_test mesh_validate_test \
-  contact_contact_geometry_test solver_petsc_solver_test solver_tie_condensation_test
+  contact_contact_geometry_test solver_petsc_solver_test solver_tie_condensation_test fem_pattern_sum_test
 tsan: setup
 	@cmake --preset tsan >/dev/null
 	@cmake --build --preset tsan -j $(JOBS) --target $(TSAN_TESTS)
-	@ctest --preset tsan -R "ThreadSanitizer|SolidModel|Recovery|Sparsity|Validate|ContactGeometryThreads|PetscUnavailable|TieCondensation"
+	@ctest --preset tsan -R "ThreadSanitizer|SolidModel|Recovery|Sparsity|Validate|ContactGeometryThreads|PetscUnavailable|TieCondensation|PatternSum"
 
 # libFuzzer targets of the readers (docs/reliability.md, "Coverage-guided fuzzing"): FUZZ_TIME
 # seconds per target; fails on a crash, a leak, undefined behaviour or an input that takes over 20 s.

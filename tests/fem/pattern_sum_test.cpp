@@ -79,6 +79,29 @@ TEST(PatternSum, AnEntryOutsideThePatternIsReportedAndGrowingKeepsTheOldEntries)
   EXPECT_FALSE(has_pattern(SparseMatrix(A), p));
 }
 
+TEST(PatternSum, GrowingPatternKeepsTheUnionAcrossStatesAndRestartsOnANewSize) {
+  const Index n = 30;
+  const SparseMatrix A = random_sparse(n, n, 0.1, 8);
+  const SparseMatrix B1 = random_sparse(n, n, 0.05, 9), B2 = random_sparse(n, n, 0.05, 10);
+  Pattern p;
+  SparseMatrix S;
+  sum_in_growing_pattern(p, A, B1, S);
+  EXPECT_EQ((S - SparseMatrix(A + B1)).norm(), 0.0);
+  sum_in_growing_pattern(p, A, B2, S);  // grows
+  EXPECT_EQ((S - SparseMatrix(A + B2)).norm(), 0.0);
+  const std::size_t united = p.inner.size();
+  SparseMatrix fresh;  // a new matrix (Newton's next step) gets the kept pattern
+  sum_in_growing_pattern(p, A, B1, fresh);
+  EXPECT_TRUE(has_pattern(fresh, p));
+  EXPECT_EQ(p.inner.size(), united);
+  EXPECT_EQ((fresh - SparseMatrix(A + B1)).norm(), 0.0);
+  const SparseMatrix C = random_sparse(n + 5, n + 5, 0.05, 11);  // another system size
+  sum_in_growing_pattern(p, A, C, S);
+  EXPECT_EQ(p.rows, n + 5);
+  EXPECT_EQ((Eigen::MatrixXd(S) - (embedded(A, n + 5) + Eigen::MatrixXd(C))).cwiseAbs().maxCoeff(),
+            0.0);
+}
+
 TEST(PatternSum, SameValuesOnAnyThreadCount) {
   const Index n = 6000;  // above the threading threshold
   const SparseMatrix A = random_sparse(n, n, 0.002, 6);

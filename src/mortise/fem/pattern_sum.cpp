@@ -99,4 +99,18 @@ bool sum_into_pattern(const SparseMatrix& A, const SparseMatrix& B, SparseMatrix
   return ok != 0;
 }
 
+void sum_in_growing_pattern(Pattern& pattern, const SparseMatrix& A, const SparseMatrix& B,
+                            SparseMatrix& S) {
+  if (!pattern.empty() && (pattern.rows != B.rows() || pattern.cols != B.cols())) pattern = {};
+  if (!has_pattern(S, pattern)) {
+    if (pattern.empty()) grow_pattern(pattern, B.rows(), B.cols(), A, B);
+    adopt_pattern(pattern, S);
+  }
+  if (sum_into_pattern(A, B, S)) return;
+  grow_pattern(pattern, B.rows(), B.cols(), A, B);
+  adopt_pattern(pattern, S);
+  [[maybe_unused]] const bool fits = sum_into_pattern(A, B, S);
+  MORTISE_ASSERT(fits, "the grown pattern holds A + B");
+}
+
 }  // namespace mortise::fem

@@ -37,4 +37,10 @@ void grow_pattern(Pattern& pattern, Index rows, Index cols, const SparseMatrix& 
 /// unspecified). Columns are summed in parallel, each in the same order on any thread count.
 bool sum_into_pattern(const SparseMatrix& A, const SparseMatrix& B, SparseMatrix& S);
 
+/// S = A + B (A at the top left, S of B's size) in `pattern`, the union of the patterns so far:
+/// S is given the pattern if it lacks it, and the pattern grows (and S with it) only when an
+/// entry of A or B falls outside it. A pattern of another size is started afresh.
+void sum_in_growing_pattern(Pattern& pattern, const SparseMatrix& A, const SparseMatrix& B,
+                            SparseMatrix& S);
+
 }  // namespace mortise::fem

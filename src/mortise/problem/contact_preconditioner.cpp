@@ -89,19 +89,7 @@ bool ContactPreconditioner::setup(const fem::SparseMatrix& K_r, std::vector<Row>
   N.setFromTriplets(tn.begin(), tn.end());
   Y += N;
   Y.makeCompressed();
-  if (!fem::has_pattern(S_, pattern_)) {
-    if (pattern_.empty() || pattern_.rows != n) {
-      pattern_ = {};
-      fem::grow_pattern(pattern_, n, n, K_r, Y);
-    }
-    fem::adopt_pattern(pattern_, S_);
-  }
-  if (!fem::sum_into_pattern(K_r, Y, S_)) {
-    fem::grow_pattern(pattern_, n, n, K_r, Y);
-    fem::adopt_pattern(pattern_, S_);
-    [[maybe_unused]] const bool fits = fem::sum_into_pattern(K_r, Y, S_);
-    MORTISE_ASSERT(fits, "the grown pattern holds P^T K P + N");
-  }
+  fem::sum_in_growing_pattern(pattern_, K_r, Y, S_);
   // Prescribed rows and columns: the identity (P is the identity there).
   const int* outer = S_.outerIndexPtr();
   const int* inner = S_.innerIndexPtr();

@@ -400,17 +400,7 @@ void InterfaceSystem::assemble_with_contact(double t, const fem::Vector& x, fem:
   // every pattern seen (explicit zeros elsewhere) lets the linear solver reuse its symbolic
   // analysis once the union has settled, instead of re-ordering at every active-set change;
   // it is rebuilt only when an entry falls outside it.
-  if (!has_pattern(*K, contact_pattern_)) {
-    if (contact_pattern_.empty())
-      fem::grow_pattern(contact_pattern_, n_dofs(), n_dofs(), K_r, small);
-    fem::adopt_pattern(contact_pattern_, *K);
-  }
-  if (!fem::sum_into_pattern(K_r, small, *K)) {
-    fem::grow_pattern(contact_pattern_, n_dofs(), n_dofs(), K_r, small);
-    fem::adopt_pattern(contact_pattern_, *K);
-    [[maybe_unused]] const bool fits = fem::sum_into_pattern(K_r, small, *K);
-    MORTISE_ASSERT(fits, "the grown contact pattern holds the system");
-  }
+  fem::sum_in_growing_pattern(contact_pattern_, K_r, small, *K);
 }
 
 void InterfaceSystem::update(const fem::Vector& dx, fem::Vector& x) {
