@@ -56,29 +56,13 @@ def calculix_inp(n):
     def node(i, j, k):
         return 1 + i + (n[0] + 1) * (j + (n[1] + 1) * k)
 
-    for k in range(n[2] + 1):
-        for j in range(n[1] + 1):
-            for i in range(n[0] + 1):
-                x, y, z = b.coord(i, j, k)
-                out.append(f"{node(i, j, k)},{x:.15g},{y:.15g},{z:.15g}")
+    out += study.c3d8_node_lines(b, node)
     out.append("*ELEMENT, TYPE=C3D8, ELSET=EALL")
-    e = 0
-    for k in range(n[2]):
-        for j in range(n[1]):
-            for i in range(n[0]):
-                e += 1
-                c = [node(i, j, k), node(i + 1, j, k), node(i + 1, j + 1, k), node(i, j + 1, k)]
-                c += [m + (n[0] + 1) * (n[1] + 1) for m in c]
-                out.append(f"{e}," + ",".join(map(str, c)))
-
-    def nset(name, nodes):
-        out.append(f"*NSET, NSET={name}")
-        nodes = list(nodes)
-        for a in range(0, len(nodes), 16):
-            out.append(",".join(map(str, nodes[a:a + 16])))
-
-    nset("CLAMP", (node(0, j, k) for k in range(n[2] + 1) for j in range(n[1] + 1)))
-    nset("TIP", (node(n[0], j, k) for k in range(n[2] + 1) for j in range(n[1] + 1)))
+    out += study.c3d8_element_lines(b, node, lambda i, j, k: 1 + i + n[0] * (j + n[1] * k))
+    out += study.nset_lines("CLAMP", (node(0, j, k) for k in range(n[2] + 1)
+                                      for j in range(n[1] + 1)))
+    out += study.nset_lines("TIP", (node(n[0], j, k) for k in range(n[2] + 1)
+                                    for j in range(n[1] + 1)))
     out += ["*MATERIAL, NAME=SVK", "*ELASTIC", f"{E}, {NU}", "*SOLID SECTION, ELSET=EALL, "
             "MATERIAL=SVK", "*BOUNDARY", "CLAMP,1,3", "TIP,1,2",
             # 5 fixed increments of 0.2 (no automatic incrementation), as Mortise's steps

@@ -129,7 +129,38 @@ def exact_top_uz(case):
     return -0.008 if case == "contact" else -0.01
 
 
-# CalculiX C3D8 faces: S1 = z-min (nodes 1-2-3-4), S2 = z-max (5-8-7-6) for the node order below.
+# CalculiX input pieces, shared with bench/finite_strain_race.py.
+
+
+def c3d8_node_lines(b, node):
+    """*NODE data lines of box b, its nodes numbered by node(i, j, k)."""
+    return [f"{node(i, j, k)},{x:.15g},{y:.15g},{z:.15g}"
+            for k in range(b.n[2] + 1) for j in range(b.n[1] + 1) for i in range(b.n[0] + 1)
+            for x, y, z in [b.coord(i, j, k)]]
+
+
+def c3d8_element_lines(b, node, elem):
+    """*ELEMENT data lines of box b's hex8 cells (C3D8 order: the bottom face counter-clockwise,
+    then the top face), numbered by elem(i, j, k)."""
+    lines = []
+    for k in range(b.n[2]):
+        for j in range(b.n[1]):
+            for i in range(b.n[0]):
+                c = [node(i, j, k), node(i + 1, j, k), node(i + 1, j + 1, k), node(i, j + 1, k)]
+                c += [node(i, j, k + 1), node(i + 1, j, k + 1), node(i + 1, j + 1, k + 1),
+                      node(i, j + 1, k + 1)]
+                lines.append(f"{elem(i, j, k)}," + ",".join(map(str, c)))
+    return lines
+
+
+def nset_lines(name, nodes):
+    """A *NSET card, 16 nodes a line."""
+    nodes = list(nodes)
+    return [f"*NSET, NSET={name}"] + [",".join(map(str, nodes[a:a + 16]))
+                                       for a in range(0, len(nodes), 16)]
+
+
+# CalculiX C3D8 faces: S1 = z-min (nodes 1-2-3-4), S2 = z-max (5-8-7-6) for the node order above.
 def calculix_inp(case, s):
     boxes = contact_boxes(s) if case == "contact" else tying_boxes(s)
     out = ["*HEADING", f"scaling study, {case} patch test, s = {s}", "*NODE"]
@@ -138,12 +169,7 @@ def calculix_inp(case, s):
     for b in boxes:
         node_offset.append(nid)
         elem_offset.append(eid)
-        for k in range(b.n[2] + 1):
-            for j in range(b.n[1] + 1):
-                for i in range(b.n[0] + 1):
-                    nid += 1
-                    x, y, z = b.coord(i, j, k)
-                    out.append(f"{nid},{x:.15g},{y:.15g},{z:.15g}")
+        nid += b.node_count()
         eid += b.cell_count()
 
     def node(bi, i, j, k):
@@ -155,20 +181,14 @@ def calculix_inp(case, s):
         return elem_offset[bi] + 1 + i + b.n[0] * (j + b.n[1] * k)
 
     for bi, b in enumerate(boxes):
+        out += c3d8_node_lines(b, lambda i, j, k, bi=bi: node(bi, i, j, k))
+    for bi, b in enumerate(boxes):
         out.append(f"*ELEMENT, TYPE=C3D8, ELSET={b.name.upper()}")
-        for k in range(b.n[2]):
-            for j in range(b.n[1]):
-                for i in range(b.n[0]):
-                    c = [node(bi, i, j, k), node(bi, i + 1, j, k), node(bi, i + 1, j + 1, k),
-                         node(bi, i, j + 1, k)]
-                    c += [n + (b.n[0] + 1) * (b.n[1] + 1) for n in c]
-                    out.append(f"{elem(bi, i, j, k)}," + ",".join(map(str, c)))
+        out += c3d8_element_lines(b, lambda i, j, k, bi=bi: node(bi, i, j, k),
+                                  lambda i, j, k, bi=bi: elem(bi, i, j, k))
 
     def nset(name, nodes):
-        out.append(f"*NSET, NSET={name}")
-        nodes = list(nodes)
-        for a in range(0, len(nodes), 16):
-            out.append(",".join(map(str, nodes[a:a + 16])))
+        out.extend(nset_lines(name, nodes))
 
     lo, up = boxes
     nset("FIX", (node(0, i, j, 0) for j in range(lo.n[1] + 1) for i in range(lo.n[0] + 1)))

@@ -38,11 +38,11 @@ Eigen::MatrixXd fixed_geometry_system(const fem::SparseMatrix& K,
   Eigen::MatrixXd L = Eigen::MatrixXd::Identity(n, n);
   Eigen::MatrixXd G = Eigen::MatrixXd::Zero(n, n);
   for (const auto& row : rows) {
-    const Index rn = row.dof[row.slot[0]];
+    const Index rn = row.dof[row.frame.slot[0]];
     L.row(rn).setZero();
     for (int a = 1; a <= 2; ++a) {
-      const Vec3& t = a == 1 ? row.t1 : row.t2;
-      const Index r = row.dof[row.slot[a]];
+      const Vec3& t = a == 1 ? row.frame.t1 : row.frame.t2;
+      const Index r = row.dof[row.frame.slot[a]];
       if (prescribed[r]) continue;
       L.row(r).setZero();
       for (int c = 0; c < 3; ++c)
@@ -52,8 +52,9 @@ Eigen::MatrixXd fixed_geometry_system(const fem::SparseMatrix& K,
       for (int c = 0; c < 3; ++c)
         if (!prescribed[row.dof[c]]) L(dofs[c], row.dof[c]) += w;
     for (int c = 0; c < 3; ++c) {
-      G(rn, row.dof[c]) += row.gap_scale * row.n[c];
-      for (const auto& [dofs, w] : row.masters) G(rn, dofs[c]) -= row.gap_scale * w * row.n[c];
+      G(rn, row.dof[c]) += row.frame.gap_scale * row.frame.n[c];
+      for (const auto& [dofs, w] : row.masters)
+        G(rn, dofs[c]) -= row.frame.gap_scale * w * row.frame.n[c];
     }
   }
   Eigen::MatrixXd A = L * Eigen::MatrixXd(K) + G;
@@ -71,20 +72,20 @@ std::vector<ContactPreconditioner::Row> two_active_nodes() {
   // permuted as row_slots() may choose them.
   std::vector<ContactPreconditioner::Row> rows(2);
   const auto frame = [](ContactPreconditioner::Row& r, const Vec3& n) {
-    r.n = unit(n);
-    r.t1 = unit(r.n.cross(Vec3(0.3, 1, 0.2)));
-    r.t2 = r.n.cross(r.t1);
+    r.frame.n = unit(n);
+    r.frame.t1 = unit(r.frame.n.cross(Vec3(0.3, 1, 0.2)));
+    r.frame.t2 = r.frame.n.cross(r.frame.t1);
   };
   const auto node = [](Index k) { return std::array<Index, 3>{3 * k, 3 * k + 1, 3 * k + 2}; };
   rows[0].dof = node(2);
   frame(rows[0], Vec3(0.1, -0.2, 1.0));
-  rows[0].slot = {2, 0, 1};
-  rows[0].gap_scale = -35.0;
+  rows[0].frame.slot = {2, 0, 1};
+  rows[0].frame.gap_scale = -35.0;
   rows[0].masters = {{node(5), 0.6}, {node(6), 0.5}, {node(7), -0.1}};
   rows[1].dof = node(3);
   frame(rows[1], Vec3(0.9, 0.3, -0.2));
-  rows[1].slot = {0, 2, 1};
-  rows[1].gap_scale = 12.0;
+  rows[1].frame.slot = {0, 2, 1};
+  rows[1].frame.gap_scale = 12.0;
   rows[1].masters = {{node(6), 0.7}, {node(7), 0.3}};
   return rows;
 }
@@ -117,14 +118,15 @@ TEST(ContactPreconditioner, ExactWithComponentsPrescribedAcrossTheNormal) {
   const Index n_nodes = 10, n = 3 * n_nodes;
   const fem::SparseMatrix K = structure(n_nodes, 15);
   auto rows = two_active_nodes();
-  rows[0].n = unit(Vec3(0, -0.2, 1.0));
-  rows[1].n = unit(Vec3(0, 0.9, -0.3));
+  rows[0].frame.n = unit(Vec3(0, -0.2, 1.0));
+  rows[1].frame.n = unit(Vec3(0, 0.9, -0.3));
   for (auto& row : rows) {
-    row.t1 = Vec3(1, 0, 0);  // the tangent in the plane's normal direction holds a prescribed row
-    row.t2 = row.n.cross(row.t1);
-    row.slot = {2, 0, 1};
+    row.frame.t1 =
+        Vec3(1, 0, 0);  // the tangent in the plane's normal direction holds a prescribed row
+    row.frame.t2 = row.frame.n.cross(row.frame.t1);
+    row.frame.slot = {2, 0, 1};
   }
-  rows[1].slot = {1, 0, 2};
+  rows[1].frame.slot = {1, 0, 2};
   std::vector<char> prescribed(n, 0);
   for (Index node : {2, 3, 6}) prescribed[3 * node] = 1;
   prescribed[29] = 1;
@@ -146,7 +148,7 @@ TEST(ContactPreconditioner, ApproximateWhenTheNormalHasAPrescribedComponent) {
   auto rows = two_active_nodes();
   std::vector<char> prescribed(n, 0);
   prescribed[3 * 2 + 0] = 1;  // node 2, x: n_x = 0.1
-  rows[0].slot = {2, 0, 1};
+  rows[0].frame.slot = {2, 0, 1};
   const Eigen::MatrixXd A = fixed_geometry_system(K, prescribed, rows);
   solver::LinearSolver linear(solver::LinearSolverKind::cholmod);
   ContactPreconditioner pc;
@@ -196,10 +198,10 @@ TEST(ContactPreconditioner, RefusesWhereTheFormDoesNotApply) {
   // The normal row's component prescribed, or the normal nearly along prescribed directions.
   rows = two_active_nodes();
   std::vector<char> prescribed(n, 0);
-  prescribed[rows[0].dof[rows[0].slot[0]]] = 1;
+  prescribed[rows[0].dof[rows[0].frame.slot[0]]] = 1;
   EXPECT_FALSE(pc.setup(K, rows, prescribed, linear));
-  rows[0].n = unit(Vec3(0.1, 1.0, 0.2));
-  rows[0].slot = {0, 1, 2};
+  rows[0].frame.n = unit(Vec3(0.1, 1.0, 0.2));
+  rows[0].frame.slot = {0, 1, 2};
   prescribed.assign(n, 0);
   prescribed[rows[0].dof[1]] = prescribed[rows[0].dof[2]] = 1;  // |n_F|^2 = 0.01
   EXPECT_FALSE(pc.setup(K, rows, prescribed, linear));

@@ -428,6 +428,14 @@ class ChainWithPreconditioner final : public NonlinearProblem {
   Inverse pc_;
 };
 
+/// The chain solved with its tangent factorised: the reference of the preconditioned solves.
+NewtonResult solve_chain_directly(const NewtonSettings& settings, fem::Vector& u) {
+  Chain direct(5);
+  u = fem::Vector::Zero(direct.n_dofs());
+  LinearSolver linear;
+  return newton_solve(direct, 2.0, u, settings, linear);
+}
+
 TEST(Newton, SolvesWithTheProblemsPreconditionerByFgmres) {
   ChainWithPreconditioner problem(false);
   fem::Vector u = fem::Vector::Zero(problem.n_dofs());
@@ -445,10 +453,8 @@ TEST(Newton, SolvesWithTheProblemsPreconditionerByFgmres) {
       EXPECT_EQ(r.fgmres_iterations, 1);  // the exact inverse
     }
   // The same iterates as the direct solve.
-  Chain direct(5);
-  fem::Vector v = fem::Vector::Zero(direct.n_dofs());
-  LinearSolver linear2;
-  const NewtonResult reference = newton_solve(direct, 2.0, v, settings, linear2);
+  fem::Vector v;
+  const NewtonResult reference = solve_chain_directly(settings, v);
   ASSERT_EQ(result.iterations.size(), reference.iterations.size());
   EXPECT_LT((u - v).norm(), 1e-12 * v.norm());
   // structured_solve = false: the tangent is factorised, the preconditioner never asked for.
@@ -473,10 +479,8 @@ TEST(Newton, FallsBackToFactorisingTheTangentWhenFgmresFails) {
   EXPECT_EQ(result.linear_backend, "cholmod");  // the corrections came from the factorisation
   EXPECT_GT(problem.failed, 2);
   EXPECT_EQ(problem.succeeded, 0);
-  Chain direct(5);
-  fem::Vector v = fem::Vector::Zero(direct.n_dofs());
-  LinearSolver linear2;
-  const NewtonResult reference = newton_solve(direct, 2.0, v, settings, linear2);
+  fem::Vector v;
+  const NewtonResult reference = solve_chain_directly(settings, v);
   EXPECT_EQ(result.iterations.size(), reference.iterations.size());
   EXPECT_LT((u - v).norm(), 1e-12 * v.norm());
 }

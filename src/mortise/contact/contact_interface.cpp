@@ -661,19 +661,19 @@ bool ContactInterface::fixed_geometry_rows(std::vector<FixedGeometryRow>& out) c
     if (!(g.D[j] > 0)) return false;
     FixedGeometryRow row;
     row.node = surfaces_.slave_nodes[j];
-    for (int c = 0; c < 3; ++c) row.free[c] = !((prescribed_[j] >> c) & 1u);
-    row.n = g.normal[j];
-    row.t1 = g.frame[j].t1;
-    row.t2 = g.frame[j].t2;
-    row.slot = slots(j);
+    for (int c = 0; c < 3; ++c) row.frame.free[c] = !((prescribed_[j] >> c) & 1u);
+    row.frame.n = g.normal[j];
+    row.frame.t1 = g.frame[j].t1;
+    row.frame.t2 = g.frame[j].t2;
+    row.frame.slot = slots(j);
     // The gap row's sign convention, from its own derivative at the node (D_jj n up to the
     // geometric terms).
     double own = 0.0;
     const SparseRow& dg = g.dgap[j];
     for (std::size_t k = 0; k < dg.dof.size(); ++k)
-      if (dg.dof[k] / 3 == row.node) own += dg.value[k] * row.n[dg.dof[k] % 3];
+      if (dg.dof[k] / 3 == row.node) own += dg.value[k] * row.frame.n[dg.dof[k] % 3];
     if (own == 0.0) return false;
-    row.gap_scale = c_node_[j] * g.D[j] * (own > 0 ? 1.0 : -1.0);
+    row.frame.gap_scale = c_node_[j] * g.D[j] * (own > 0 ? 1.0 : -1.0);
     for (RowMatrix::InnerIterator it(g.M, j); it; ++it)
       row.masters.emplace_back(surfaces_.master_nodes[it.col()], it.value() / g.D[j]);
     out.push_back(std::move(row));

@@ -170,12 +170,15 @@ class ContactInterface {
   /// (problem/contact_preconditioner.h): the normal row (slot[0]) is
   /// gap_scale (n . du_j - sum_m w_m n . du_m), the tangential rows (slot[1], slot[2]) are
   /// t1 . and t2 . the node's force rows, and master m's rows receive w_m times the node's.
-  struct FixedGeometryRow {
-    Index node = 0;  ///< global
+  struct RowFrame {
     Vec3 n = Vec3::Zero(), t1 = Vec3::Zero(), t2 = Vec3::Zero();
     std::array<int, 3> slot{};
     std::array<bool, 3> free{true, true, true};  ///< components not prescribed
     double gap_scale = 0;
+  };
+  struct FixedGeometryRow {
+    Index node = 0;  ///< global
+    RowFrame frame;
     std::vector<std::pair<Index, double>> masters;  ///< (global node, w_m = M_jm / D_jj)
   };
   /// The rows of the active nodes of the last evaluation. False if the condensed rows have

@@ -31,7 +31,7 @@ bool ContactPreconditioner::setup(const fem::SparseMatrix& K_r, std::vector<Row>
       const Index d = row.dof[c];
       if (role[d] != 0) return false;
       role[d] = 1;
-      row.free[c] = row.free[c] && !is_prescribed[d];
+      row.frame.free[c] = row.frame.free[c] && !is_prescribed[d];
     }
   for (const Row& row : rows)
     for (const auto& [dofs, w] : row.masters)
@@ -43,17 +43,17 @@ bool ContactPreconditioner::setup(const fem::SparseMatrix& K_r, std::vector<Row>
   std::vector<Mat3> force_map;
   force_map.reserve(rows.size());
   for (const Row& row : rows) {
-    const Vec3 nF = free_part(row.n, row.free);
-    if (!row.free[row.slot[0]] || nF.squaredNorm() < 0.1) return false;
+    const Vec3 nF = free_part(row.frame.n, row.frame.free);
+    if (!row.frame.free[row.frame.slot[0]] || nF.squaredNorm() < 0.1) return false;
     Mat3 A = Mat3::Zero();
     for (int a = 1; a <= 2; ++a) {
-      const int c = row.slot[a];
-      if (row.free[c])
-        A.row(c) = free_part(a == 1 ? row.t1 : row.t2, row.free).transpose();
+      const int c = row.frame.slot[a];
+      if (row.frame.free[c])
+        A.row(c) = free_part(a == 1 ? row.frame.t1 : row.frame.t2, row.frame.free).transpose();
       else
         A(c, c) = 1.0;  // a prescribed row: the force component is the row's value
     }
-    A.row(row.slot[0]) = nF.transpose();  // no force along the constraint (lambda takes it)
+    A.row(row.frame.slot[0]) = nF.transpose();  // no force along the constraint (lambda takes it)
     const Eigen::FullPivLU<Mat3> lu(A);
     if (lu.rcond() < 1e-8) return false;
     force_map.push_back(lu.inverse());
@@ -62,7 +62,7 @@ bool ContactPreconditioner::setup(const fem::SparseMatrix& K_r, std::vector<Row>
   // active nodes' free components (n_Fm: the normal at master m's free components).
   std::vector<Eigen::Triplet<double>> t, tn;
   for (const Row& row : rows) {
-    const Vec3 nF = free_part(row.n, row.free);
+    const Vec3 nF = free_part(row.frame.n, row.frame.free);
     const Vec3 e = nF / nF.squaredNorm();
     for (int a = 0; a < 3; ++a) {
       if (e[a] == 0.0) continue;
@@ -73,8 +73,8 @@ bool ContactPreconditioner::setup(const fem::SparseMatrix& K_r, std::vector<Row>
         }
       for (const auto& [dofs, w] : row.masters)
         for (int b = 0; b < 3; ++b)
-          if (!is_prescribed[dofs[b]] && w * row.n[b] != 0.0)
-            t.emplace_back(row.dof[a], dofs[b], e[a] * w * row.n[b]);
+          if (!is_prescribed[dofs[b]] && w * row.frame.n[b] != 0.0)
+            t.emplace_back(row.dof[a], dofs[b], e[a] * w * row.frame.n[b]);
     }
   }
   Delta_.resize(n, n);
@@ -116,17 +116,17 @@ void ContactPreconditioner::apply(const fem::Vector& r, fem::Vector& y) const {
   for (std::size_t k = 0; k < rows_.size(); ++k) {
     const Row& row = rows_[k];
     Vec3 rhs(r[row.dof[0]], r[row.dof[1]], r[row.dof[2]]);
-    rhs[row.slot[0]] = 0.0;
+    rhs[row.frame.slot[0]] = 0.0;
     const Vec3 f = force_map_[k] * rhs;
-    const Vec3 nF = free_part(row.n, row.free);
-    const double gamma = r[row.dof[row.slot[0]]] / row.gap_scale;
+    const Vec3 nF = free_part(row.frame.n, row.frame.free);
+    const double gamma = r[row.dof[row.frame.slot[0]]] / row.frame.gap_scale;
     for (int c = 0; c < 3; ++c) {
       f_[row.dof[c]] = f[c];
       u0_[row.dof[c]] = nF[c] * gamma / nF.squaredNorm();
     }
     for (const auto& [dofs, w] : row.masters)
       for (int c = 0; c < 3; ++c)
-        if (row.free[c] && !prescribed_[dofs[c]]) f_[dofs[c]] -= w * f[c];
+        if (row.frame.free[c] && !prescribed_[dofs[c]]) f_[dofs[c]] -= w * f[c];
   }
   // P^T (f - K u_0) (u_0 vanishes at the prescribed dofs; their rows of K are the identity).
   w_ = *K_r_ * u0_;

@@ -34,10 +34,7 @@ class ContactPreconditioner final : public solver::Preconditioner {
   /// One active slave node in the system's unknowns: its three dofs and its masters' dofs.
   struct Row {
     std::array<Index, 3> dof{};
-    Vec3 n = Vec3::Zero(), t1 = Vec3::Zero(), t2 = Vec3::Zero();
-    std::array<int, 3> slot{};
-    std::array<bool, 3> free{true, true, true};  ///< components not prescribed
-    double gap_scale = 0;
+    contact::ContactInterface::RowFrame frame;  ///< normal, tangents, row slots, gap scale
     std::vector<std::pair<std::array<Index, 3>, double>> masters;  ///< (dofs, w)
   };
 

@@ -310,7 +310,7 @@ void InterfaceSystem::assemble_with_contact(double t, const fem::Vector& x, fem:
     if (K_reduced_.rows() != n_reduced_) K_reduced_ = condensation_.prepare(solid_.pattern());
     condensation_.reduce(K_full_, K_reduced_);
   }
-  const fem::SparseMatrix& K_r = condensation_.empty() ? K_full_ : K_reduced_;
+  const fem::SparseMatrix& K_r = structure_tangent();
   R_hat_ = R_reduced_;
 
   // Contact: evaluate, stiffness, condensation row operators, saddle blocks.
@@ -411,7 +411,7 @@ void InterfaceSystem::update(const fem::Vector& dx, fem::Vector& x) {
   if (!any_condensed) return;
   // y = R^ + K^ dd at the slave dofs gives the condensed multipliers (K^ = K_r + K_c of the
   // last assembly).
-  const fem::SparseMatrix& K_r = condensation_.empty() ? K_full_ : K_reduced_;
+  const fem::SparseMatrix& K_r = structure_tangent();
   const fem::Vector dd = dx.head(n_reduced_);
   const fem::Vector y = R_hat_ + K_r * dd + Kc_ * dd;
   const std::vector<double> y_full = to_full(y);
@@ -445,17 +445,12 @@ const solver::Preconditioner* InterfaceSystem::preconditioner(std::span<const ch
     for (const auto& f : fixed) {
       ContactPreconditioner::Row row;
       row.dof = dofs(f.node);
-      row.n = f.n;
-      row.t1 = f.t1;
-      row.t2 = f.t2;
-      row.slot = f.slot;
-      row.free = f.free;
-      row.gap_scale = f.gap_scale;
+      row.frame = f.frame;
       for (const auto& [node, w] : f.masters) row.masters.emplace_back(dofs(node), w);
       rows.push_back(std::move(row));
     }
   }
-  const fem::SparseMatrix& K_r = condensation_.empty() ? K_full_ : K_reduced_;
+  const fem::SparseMatrix& K_r = structure_tangent();
   if (!contact_preconditioner_.setup(K_r, std::move(rows), is_prescribed, linear))
     return refuse(
         "an active node's normal along prescribed directions, or a node both slave and master");

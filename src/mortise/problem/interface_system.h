@@ -138,6 +138,11 @@ class InterfaceSystem final : public solver::NonlinearProblem {
   /// assemble() without the bookkeeping of the condensation's time.
   void assemble_parts(double t, const fem::Vector& x, fem::Vector& R, fem::SparseMatrix* K);
   void assemble_with_contact(double t, const fem::Vector& x, fem::Vector& R, fem::SparseMatrix* K);
+  /// The structure's last tangent on the reduced unknowns, K_r: T^T K T with condensed ties,
+  /// else K itself (contact).
+  const fem::SparseMatrix& structure_tangent() const {
+    return condensation_.empty() ? K_full_ : K_reduced_;
+  }
   /// Reduced index of a global dof that contact uses (never a tied slave dof).
   Index contact_index(Index dof) const;
   /// y (reduced) -> per global dof (0 on tied slave dofs), for contact recovery.

@@ -148,6 +148,11 @@ NewtonResult newton_solve(NonlinearProblem& problem, double t, fem::Vector& x,
       const LinearSolverTimes d = linear_solver.times() - since;
       return d.symbolic + d.numeric + d.solve;
     };
+    const auto close_record = [&] {
+      krylov_times += record_extra;
+      record.linear_times = linear_solver.times() - linear_before;
+      record.linear_times += record_extra;
+    };
     try {
       bool solved = false;
       Timer setup_timer;
@@ -183,16 +188,12 @@ NewtonResult newton_solve(NonlinearProblem& problem, double t, fem::Vector& x,
         linear_solver_name = std::string(linear_solver.backend());
       }
     } catch (const Error& e) {
-      krylov_times += record_extra;
-      record.linear_times = linear_solver.times() - linear_before;
-      record.linear_times += record_extra;
+      close_record();
       result.iterations.push_back(record);
       if (observer) observer(record);
       return finish(fmt::format("iteration {}: {}", k, e.what()));
     }
-    krylov_times += record_extra;
-    record.linear_times = linear_solver.times() - linear_before;
-    record.linear_times += record_extra;
+    close_record();
     result.linear_backend = linear_solver_name;
     record.linear_backend = result.linear_backend;
     last_increment = dx.norm();
