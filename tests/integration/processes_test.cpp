@@ -57,11 +57,14 @@ int run(const fs::path& input, const fs::path& out, int processes, const std::st
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
-/// The example's input with solver.linear replaced, written next to the outputs.
+/// The example's input with solver.linear replaced (and, if `solution` is not empty, every
+/// interface's `solution`), written next to the outputs.
 fs::path with_linear_solver(const std::string& example, const std::string& linear,
-                            const fs::path& dir) {
+                            const fs::path& dir, const std::string& solution = "") {
   YAML::Node root = YAML::LoadFile((source_dir / "examples" / example).string());
   root["solver"]["linear"] = linear;
+  if (!solution.empty())
+    for (YAML::Node interface : root["interfaces"]) interface["solution"] = solution;
   const fs::path path = dir / (fs::path(example).stem().string() + "_" + linear + ".yaml");
   std::ofstream(path) << YAML::Dump(root) << '\n';
   // Mesh files are named relative to the input: copy the example's along.
@@ -161,6 +164,7 @@ nlohmann::json summary(const fs::path& out) {
 struct Case {
   const char* example;
   const char* linear;
+  const char* solution = "";  ///< every interface's `solution`, if not empty
 };
 
 class Processes : public ::testing::TestWithParam<Case> {};
@@ -170,7 +174,7 @@ TEST_P(Processes, AgreeWithOneProcessAndPassTheChecks) {
   if (!have_mpirun()) GTEST_SKIP() << "no mpirun";
   const Case c = GetParam();
   const fs::path dir = scratch(fs::path(c.example).stem().string() + "_" + c.linear);
-  const fs::path input = with_linear_solver(c.example, c.linear, dir);
+  const fs::path input = with_linear_solver(c.example, c.linear, dir, c.solution);
   ASSERT_EQ(run(input, dir / "np1", 1), 0) << "one process failed; log in " << dir;
   const auto reference = globals(dir / "np1");
   ASSERT_FALSE(reference.empty());
@@ -182,6 +186,12 @@ TEST_P(Processes, AgreeWithOneProcessAndPassTheChecks) {
     EXPECT_EQ(s["status"], "ok");
     EXPECT_EQ(s["processes"], processes);
     EXPECT_EQ(s["parallel"]["processes"], processes);
+    // With a PETSc solver every model is assembled distributed (interfaces included: each
+    // process completes its rows of the condensed or saddle-point system).
+    EXPECT_EQ(s["parallel"]["assembly"], "distributed");
+    EXPECT_EQ(s["parallel"]["linear_solve"], "distributed");
+    ASSERT_EQ(s["parallel"]["peak_memory_mb"].size(), static_cast<std::size_t>(processes));
+    for (const auto& mb : s["parallel"]["peak_memory_mb"]) EXPECT_GT(mb.get<double>(), 0.0);
     for (const auto& check : s["checks"]) EXPECT_TRUE(check["passed"].get<bool>()) << check;
     // Every global value of every step (reactions, contact forces, active-set sizes) as on one
     // process, to 1e-10 of the largest magnitude of its quantity (all components, all steps);
@@ -284,6 +294,8 @@ TEST(ProcessesDistributedAssembly, AnElementInvertedOnOneProcessCutsBackOnAll) {
     const nlohmann::json s = summary(out);
     EXPECT_EQ(s["parallel"]["assembly"], "distributed");
     EXPECT_EQ(s["parallel"]["linear_solve"], "distributed");
+    ASSERT_EQ(s["parallel"]["peak_memory_mb"].size(), static_cast<std::size_t>(processes));
+    for (const auto& mb : s["parallel"]["peak_memory_mb"]) EXPECT_GT(mb.get<double>(), 0.0);
     ASSERT_EQ(s["parallel"]["cells_per_process"].size(), static_cast<std::size_t>(processes));
     Index cells = 0;
     for (const auto& c : s["parallel"]["cells_per_process"]) cells += c.get<Index>();
@@ -347,11 +359,17 @@ INSTANTIATE_TEST_SUITE_P(
                            "gamg"},
                       Case{"gmsh_uniaxial/gmsh_uniaxial.yaml", "mumps"},
                       Case{"meshtying_patch/meshtying_patch_hex8.yaml", "mumps"},
+                      Case{"meshtying_patch/meshtying_patch_hex8.yaml", "mumps", "saddle_point"},
                       Case{"contact_patch/contact_patch_hex8.yaml", "hypre"},
-                      Case{"contact_patch/contact_patch_hex8.yaml", "mumps"}),
+                      Case{"contact_patch/contact_patch_hex8.yaml", "mumps"},
+                      // FGMRES with the contact preconditioner's distributed CG + GAMG solves.
+                      Case{"contact_patch/contact_patch_hex8.yaml", "gamg"},
+                      Case{"contact_patch/contact_patch_hex8_pls.yaml", "mumps"},
+                      Case{"contact_patch/contact_patch_hex8_pls_saddle.yaml", "mumps"}),
     [](const ::testing::TestParamInfo<Case>& param_info) {
       std::string n =
           fs::path(param_info.param.example).stem().string() + "_" + param_info.param.linear;
+      if (*param_info.param.solution) n += std::string("_") + param_info.param.solution;
       return n;
     });
 

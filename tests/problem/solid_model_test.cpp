@@ -114,6 +114,46 @@ TEST(SolidModel, AssemblyIsIdenticalForAnyThreadCount) {
   EXPECT_EQ((K1.coeffs() - K2.coeffs()).cwiseAbs().maxCoeff(), 0.0);
 }
 
+// The distributed assembly (here on one process: the collectives do nothing): with the nodes
+// of x < 0.5 owned, only the cells and load faces touching them are computed, the tangent's
+// pattern holds only their couplings (smaller than the whole), and the owned nodes' rows and
+// columns of K and their entries of R are those of the whole assembly, follower pressure
+// included; R is zero at the other nodes (their owners contribute those rows).
+TEST(SolidModel, DistributedAssemblyHoldsTheComputedCellsOnlyAndCompletesTheOwnedRows) {
+  Fixture f;
+  SolidModel whole(f.mesh, f.description), part(f.mesh, f.description);
+  const Index n_nodes = f.mesh.n_nodes();
+  std::vector<char> owned(static_cast<std::size_t>(n_nodes), 0);
+  for (Index n = 0; n < n_nodes; ++n) owned[static_cast<std::size_t>(n)] = f.mesh.node(n)[0] < 0.5;
+  const Index whole_nonzeros = whole.pattern().nonZeros();
+  part.distribute(owned, owned);
+  ASSERT_TRUE(part.distributed());
+  EXPECT_LT(part.pattern().nonZeros(), whole_nonzeros * 9 / 10);
+  const fem::Vector u = random_state(whole.n_dofs(), 0.02, 5);
+  fem::Vector R_whole, R_part;
+  fem::SparseMatrix K_whole, K_part;
+  whole.assemble(0.6, u, R_whole, &K_whole);
+  part.assemble(0.6, u, R_part, &K_part);
+  EXPECT_EQ(K_part.nonZeros(), part.pattern().nonZeros());
+  const Eigen::MatrixXd A(K_whole), B(K_part);
+  double scale = A.cwiseAbs().maxCoeff(), worst_K = 0, worst_R = 0, others = 0;
+  for (Index n = 0; n < n_nodes; ++n)
+    for (int c = 0; c < 3; ++c) {
+      const Index d = 3 * n + c;
+      if (owned[static_cast<std::size_t>(n)]) {
+        worst_K = std::max(worst_K, (A.row(d) - B.row(d)).cwiseAbs().maxCoeff());
+        worst_K = std::max(worst_K, (A.col(d) - B.col(d)).cwiseAbs().maxCoeff());
+        worst_R = std::max(worst_R, std::abs(R_whole[d] - R_part[d]));
+      } else {
+        others = std::max(others, std::abs(R_part[d]));
+      }
+    }
+  EXPECT_LT(worst_K, 1e-13 * scale);
+  EXPECT_LT(worst_R, 1e-13 * R_whole.cwiseAbs().maxCoeff());
+  EXPECT_EQ(others, 0.0);
+  EXPECT_GT(B.cwiseAbs().maxCoeff(), 0.0);
+}
+
 TEST(SolidModel, ReactionsBalanceTheExternalLoadsAtEquilibrium) {
   // Dead loads only; both bodies clamped at their bottoms. Internal forces are self-equilibrated,
   // so at the converged state the reactions sum to minus the total external force.

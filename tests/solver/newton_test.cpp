@@ -289,6 +289,62 @@ TEST(Newton, LinearProblemNeedsOneSolveByDefault) {
   EXPECT_EQ(r.iterations.size(), 3u);
 }
 
+// The prescribed increments' share of the right-hand side, -K dx_p, comes from the problem's
+// product (NonlinearProblem::multiply): on several processes a distributed assembly completes
+// only some rows of K, and the product sums them. Here K's off-diagonal entries in the
+// prescribed column are wrong (as in a row another process completes) and multiply() gives the
+// true product: a linear problem with a prescribed displacement is still solved by one
+// correction, which it is not when Newton reads K's column.
+TEST(Newton, PrescribedIncrementsEnterTheRightHandSideThroughTheProblemsProduct) {
+  struct Partial final : NonlinearProblem {
+    fem::SparseMatrix K0;
+    bool exact_product = true;
+    mutable int products = 0;
+    Partial() {
+      fem::SparsityBuilder b(2);
+      const Index pair[2] = {0, 1};
+      b.add_clique(pair);
+      K0 = b.build();
+      for (int i = 0; i < 6; ++i) K0.coeffRef(i, i) = 4.0 + i;
+      K0.coeffRef(0, 3) = K0.coeffRef(3, 0) = -1.5;
+      K0.coeffRef(0, 4) = K0.coeffRef(4, 0) = 0.5;
+    }
+    Index n_dofs() const override { return 6; }
+    bool tangent_is_symmetric() const override { return true; }
+    void assemble(double t, const fem::Vector& u, fem::Vector& R, fem::SparseMatrix* K) override {
+      R = K0 * u - t * fem::Vector::LinSpaced(6, 1.0, 6.0);
+      if (!K) return;
+      *K = K0;
+      K->coeffRef(3, 0) = 7.0;  // an incomplete row of the prescribed column
+      K->coeffRef(4, 0) = -3.0;
+    }
+    void prescribed(double t, PrescribedDofs& out) const override {
+      out.dofs = {0};
+      out.values = {0.25 * t};
+    }
+    void multiply(const fem::SparseMatrix& K, const fem::Vector& v, fem::Vector& w) const override {
+      ++products;
+      w = exact_product ? fem::Vector(K0 * v) : fem::Vector(K * v);
+    }
+  } problem;
+  LinearSolver linear;
+  fem::Vector u = fem::Vector::Zero(6);
+  NewtonResult r = newton_solve(problem, 1.0, u, {}, linear);
+  ASSERT_TRUE(r.converged) << r.failure;
+  EXPECT_EQ(r.iterations.size(), 2u);  // one solve, then the converged check
+  EXPECT_EQ(problem.products, 1);      // the first iteration's prescribed increment only
+  EXPECT_DOUBLE_EQ(u[0], 0.25);
+  fem::Vector R;
+  problem.assemble(1.0, u, R, nullptr);
+  for (Index i = 1; i < 6; ++i) EXPECT_LT(std::abs(R[i]), 1e-12);
+  // Reading the assembled (incomplete) column instead: the first correction is wrong.
+  problem.exact_product = false;
+  u.setZero();
+  r = newton_solve(problem, 1.0, u, {}, linear);
+  ASSERT_TRUE(r.converged) << r.failure;
+  EXPECT_GT(r.iterations.size(), 2u);
+}
+
 // The hooks of state-dependent problems: update() applies the correction, state_converged()
 // holds convergence back, reset_step() follows a failed step and commit_step() a converged one,
 // and the tangent's pattern may change between iterations.

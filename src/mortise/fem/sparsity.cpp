@@ -69,21 +69,26 @@ Index block_offset(const SparseMatrix& matrix, Index node_i, Index node_j) {
 }
 
 ScatterMap make_scatter_map(const SparseMatrix& matrix, std::span<const Index> connectivity,
-                            int n_local) {
+                            int n_local, std::span<const char> groups) {
   ScatterMap map;
   map.n_local = n_local;
   const std::size_t n_groups = connectivity.size() / n_local;
-  map.offsets.resize(n_groups * n_local * n_local);
-#pragma omp parallel for schedule(static)
+  MORTISE_CHECK(groups.empty() || groups.size() == n_groups,
+                "internal error: {} group flags for {} groups", groups.size(), n_groups);
+  map.offsets.assign(n_groups * n_local * n_local, -1);
+  bool outside = false;
+#pragma omp parallel for schedule(static) reduction(|| : outside)
   for (std::ptrdiff_t g = 0; g < static_cast<std::ptrdiff_t>(n_groups); ++g) {
+    if (!groups.empty() && !groups[static_cast<std::size_t>(g)]) continue;
     const Index* nodes = connectivity.data() + g * n_local;
     Index* out = map.offsets.data() + g * n_local * n_local;
     for (int i = 0; i < n_local; ++i)
-      for (int j = 0; j < n_local; ++j)
+      for (int j = 0; j < n_local; ++j) {
         out[i * n_local + j] = block_offset(matrix, nodes[i], nodes[j]);
+        outside = outside || out[i * n_local + j] < 0;
+      }
   }
-  for (Index o : map.offsets)
-    MORTISE_CHECK(o >= 0, "internal error: scatter map refers to a block outside the pattern");
+  MORTISE_CHECK(!outside, "internal error: scatter map refers to a block outside the pattern");
   return map;
 }
 

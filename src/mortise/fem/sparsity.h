@@ -48,8 +48,10 @@ struct ScatterMap {
     return {offsets.data() + g * n2, n2};
   }
 };
+/// `groups` (optional, one flag per group): only the flagged groups are mapped (the others'
+/// offsets are -1; their blocks need not be in the pattern).
 ScatterMap make_scatter_map(const SparseMatrix& matrix, std::span<const Index> connectivity,
-                            int n_local);
+                            int n_local, std::span<const char> groups = {});
 
 /// Adds the dense element matrix Ke (3n x 3n, row-major) of a group into the matrix values.
 /// `values` is matrix.valuePtr(), `outer` matrix.outerIndexPtr().

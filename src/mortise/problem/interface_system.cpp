@@ -7,6 +7,7 @@
 #include "mortise/base/log.h"
 #include "mortise/base/timer.h"
 #include "mortise/problem/checks.h"
+#include "mortise/solver/processes.h"
 
 namespace mortise::problem {
 namespace {
@@ -182,10 +183,14 @@ InterfaceSystem::InterfaceSystem(const input::ProblemConfig& config, const mesh:
   B_reduced_ = B * condensation_.transformation();
   B_reduced_.makeCompressed();
   B_reduced_t_ = B_reduced_.transpose();
-  // With contact, assemble_with_contact() builds the system's pattern (and prepares the tie
-  // condensation's products when it first needs them).
-  if (!contacts_.empty()) return;
-  const fem::SparseMatrix& reduced = condensation_.prepare(model.pattern());
+  // The system's pattern is built at the first assembly (prepare_tie_structure(); with contact
+  // assemble_with_contact()), from the structure's pattern then: after distribute() only the
+  // couplings of this process's cells.
+}
+
+void InterfaceSystem::prepare_tie_structure() {
+  tie_structure_ready_ = true;
+  const fem::SparseMatrix& reduced = condensation_.prepare(solid_.pattern());
   // Without saddle points the system is T^T K T itself, written straight into Newton's matrix
   // with the condensation's own pattern: no copies here.
   if (n_saddle_ == 0) return;
@@ -263,6 +268,7 @@ void InterfaceSystem::assemble_parts(double t, const fem::Vector& x, fem::Vector
     phases_.solid += solid_timer.seconds();
     return;
   }
+  if (K && !tie_structure_ready_) prepare_tie_structure();
   const fem::Vector u_r = x.head(n_reduced_);
   condensation_.expand(u_r, u_);
   solid_timer.reset();
@@ -566,25 +572,28 @@ solver::NearNullSpace InterfaceSystem::near_null_space() const {
   return space;
 }
 
-std::optional<solver::RowOwnership> InterfaceSystem::distribute(std::span<const int> node_owner,
-                                                                int rank) {
-  if (!contacts_.empty() || n_saddle_ > 0) return std::nullopt;
+solver::RowOwnership InterfaceSystem::distribute(std::span<const int> node_owner, int rank) {
   const Index n_nodes = mesh_.n_nodes();
   MORTISE_CHECK(static_cast<Index>(node_owner.size()) == n_nodes,
                 "InterfaceSystem::distribute: {} node owners for {} nodes", node_owner.size(),
                 n_nodes);
   std::vector<char> owned(static_cast<std::size_t>(n_nodes), 0);
   for (Index n = 0; n < n_nodes; ++n) owned[static_cast<std::size_t>(n)] = node_owner[n] == rank;
-  std::vector<char> complete = owned;
+  // Rows this process needs complete: its own, and every contact slave node's (the condensation
+  // combines them into their masters' rows, the recovery reads them).
+  std::vector<char> needed = owned;
+  for (const auto& c : contacts_)
+    for (Index node : c->surfaces().slave_nodes) needed[static_cast<std::size_t>(node)] = 1;
+  std::vector<char> complete = needed;
   solver::RowOwnership ownership;
   ownership.block_size = 1;
   ownership.owner.resize(static_cast<std::size_t>(n_dofs()));
-  if (ties_.empty()) {
-    for (Index d = 0; d < n_dofs(); ++d)
+  if (condensation_.empty()) {
+    for (Index d = 0; d < n_reduced_; ++d)
       ownership.owner[static_cast<std::size_t>(d)] = node_owner[d / 3];
   } else {
     // The full dof of every reduced unknown (its owner is its node's), and T's columns: a slave
-    // dof in column r depends on that unknown, so its node's rows are needed where r is owned.
+    // dof in column r depends on that unknown, so its node's rows are needed where r is.
     std::vector<Index> full_of(static_cast<std::size_t>(n_reduced_), -1);
     for (Index d = 0; d < condensation_.n_full(); ++d)
       if (const Index r = condensation_.reduced_index(d); r >= 0)
@@ -592,17 +601,68 @@ std::optional<solver::RowOwnership> InterfaceSystem::distribute(std::span<const 
     const fem::SparseMatrix& T = condensation_.transformation();
     owned_reduced_.assign(static_cast<std::size_t>(n_reduced_), 0);
     for (Index r = 0; r < n_reduced_; ++r) {
-      const int owner = node_owner[full_of[static_cast<std::size_t>(r)] / 3];
+      const Index node = full_of[static_cast<std::size_t>(r)] / 3;
+      const int owner = node_owner[node];
       ownership.owner[static_cast<std::size_t>(r)] = owner;
       owned_reduced_[static_cast<std::size_t>(r)] = owner == rank;
-      if (owner != rank) continue;
+      if (!needed[static_cast<std::size_t>(node)]) continue;
       for (fem::SparseMatrix::InnerIterator it(T, r); it; ++it)
         if (condensation_.reduced_index(static_cast<Index>(it.row())) < 0)
           complete[static_cast<std::size_t>(it.row() / 3)] = 1;
     }
   }
+  // Multiplier rows: with their node (3 per kept tying node, 3 per contact slave node).
+  for (std::size_t i = 0; i < ties_.size(); ++i) {
+    if (saddle_offset_[i] < 0) continue;
+    const Index base = n_reduced_ + saddle_offset_[i];
+    for (std::size_t r = 0; r < ties_[i].kept.size(); ++r)
+      for (int k = 0; k < 3; ++k)
+        ownership.owner[static_cast<std::size_t>(base + 3 * static_cast<Index>(r) + k)] =
+            node_owner[ties_[i].kept[r]];
+  }
+  for (std::size_t c = 0; c < contacts_.size(); ++c) {
+    if (contact_offset_[c] < 0) continue;
+    const Index base = n_reduced_ + n_saddle_ + contact_offset_[c];
+    const std::vector<Index>& slaves = contacts_[c]->surfaces().slave_nodes;
+    for (std::size_t j = 0; j < slaves.size(); ++j)
+      for (int k = 0; k < 3; ++k)
+        ownership.owner[static_cast<std::size_t>(base + 3 * static_cast<Index>(j) + k)] =
+            node_owner[slaves[j]];
+  }
+  owned_rows_.resize(ownership.owner.size());
+  for (std::size_t d = 0; d < owned_rows_.size(); ++d) owned_rows_[d] = ownership.owner[d] == rank;
   solid_.distribute(std::move(owned), complete);
   return ownership;
+}
+
+void InterfaceSystem::multiply(const fem::SparseMatrix& K, const fem::Vector& v,
+                               fem::Vector& w) const {
+  if (owned_rows_.empty()) {
+    w = K * v;
+    return;
+  }
+  MORTISE_CHECK(K.rows() == static_cast<Index>(owned_rows_.size()) && v.size() == K.cols(),
+                "internal error: product of a {}x{} tangent with {} owned-row flags", K.rows(),
+                K.cols(), owned_rows_.size());
+  w.setZero(K.rows());
+  const int* outer = K.outerIndexPtr();
+  const int* inner = K.innerIndexPtr();
+  const double* values = K.valuePtr();
+  // A symmetric T^T K T is complete in this process's columns only (assemble_parts), any other
+  // system in its rows: each entry of K v is then formed on one process.
+  const bool by_columns = !owned_reduced_.empty() && tangent_is_symmetric();
+  for (Index j = 0; j < K.cols(); ++j) {
+    const double vj = v[j];
+    if (vj == 0.0) continue;
+    if (by_columns) {
+      if (owned_rows_[static_cast<std::size_t>(j)])
+        for (int p = outer[j]; p < outer[j + 1]; ++p) w[inner[p]] += values[p] * vj;
+      continue;
+    }
+    for (int p = outer[j]; p < outer[j + 1]; ++p)
+      if (owned_rows_[static_cast<std::size_t>(inner[p])]) w[inner[p]] += values[p] * vj;
+  }
+  solver::sum_over_processes(std::span<double>(w.data(), static_cast<std::size_t>(w.size())));
 }
 
 fem::Vector InterfaceSystem::displacement(const fem::Vector& x) const {

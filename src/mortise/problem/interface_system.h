@@ -65,13 +65,19 @@ class InterfaceSystem final : public solver::NonlinearProblem {
   /// block size 3 where the unknowns are whole nodal triples: the near-null space for AMG.
   solver::NearNullSpace near_null_space() const;
   /// Distributed assembly on several processes (SolidModel::distribute()): the process `rank`
-  /// owns the nodes with node_owner[node] == rank, and the rows of the solver's unknowns at
-  /// them. Besides its own nodes it completes the rows of the tied slave nodes whose
-  /// displacement depends on one of its nodes, so that its rows of T^T K T are complete. Returns
-  /// the owner of every unknown for the linear solver, or nullopt (nothing changed: every
-  /// process assembles the whole system) where this is not available yet: with contact
-  /// interfaces or tying interfaces solved as a saddle point.
-  std::optional<solver::RowOwnership> distribute(std::span<const int> node_owner, int rank);
+  /// owns the nodes with node_owner[node] == rank, the rows of the solver's unknowns at them, and
+  /// the multiplier rows of its slave nodes (saddle-point tying and contact). Besides its own
+  /// nodes it completes the rows of
+  ///  - the tied slave nodes whose displacement depends on one of its nodes, so that its rows of
+  ///    T^T K T are complete;
+  ///  - every contact slave node, whose rows the contact condensation moves into the rows of its
+  ///    masters (dL K_r) and from which the multipliers are recovered: the contact evaluation
+  ///    itself is replicated (every process evaluates whole interfaces, identically), so every
+  ///    process's rows of the condensed system and of the saddle-point blocks are complete.
+  /// Returns the owner of every unknown for the linear solver.
+  solver::RowOwnership distribute(std::span<const int> node_owner, int rank);
+  /// Distributed: w = K v from this process's complete rows, summed over the processes.
+  void multiply(const fem::SparseMatrix& K, const fem::Vector& v, fem::Vector& w) const override;
   /// Displacements of all mesh nodes (3 per node) from the solver's state.
   fem::Vector displacement(const fem::Vector& x) const;
 
@@ -116,6 +122,8 @@ class InterfaceSystem final : public solver::NonlinearProblem {
   Index n_reduced_ = 0, n_saddle_ = 0, n_contact_ = 0;
   /// Distributed (distribute() with tying): per reduced unknown, whether this process owns it.
   std::vector<char> owned_reduced_;
+  /// Distributed: per unknown of the system, whether this process owns (completes) its row.
+  std::vector<char> owned_rows_;
   fem::SparseMatrix B_reduced_;   ///< saddle-point tying rows on the reduced unknowns
   fem::Pattern contact_pattern_;  ///< contact: union of the system patterns so far
   fem::SparseMatrix B_reduced_t_;
@@ -135,6 +143,10 @@ class InterfaceSystem final : public solver::NonlinearProblem {
   std::vector<std::pair<Index, double>> e_rhs_;
   AssemblyPhases phases_;
 
+  bool tie_structure_ready_ = false;
+  /// Without contact: the tie condensation's products of the structure's pattern and, with
+  /// saddle points, the system's pattern (at the first assembly with a tangent).
+  void prepare_tie_structure();
   /// assemble() without the bookkeeping of the condensation's time.
   void assemble_parts(double t, const fem::Vector& x, fem::Vector& R, fem::SparseMatrix* K);
   void assemble_with_contact(double t, const fem::Vector& x, fem::Vector& R, fem::SparseMatrix* K);

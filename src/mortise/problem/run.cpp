@@ -658,9 +658,9 @@ RunResult run_logged(const input::ProblemConfig& config, const RunOptions& optio
   if (restart) check_restart(*restart, restart_path, text, config, mesh, tied);
   const MeshFingerprint mesh_fingerprint = fingerprint(mesh);
   // On several processes: the mesh partition, the cells of this process's piece of the results,
-  // and, with a PETSc solver and no contact or saddle-point tying yet, the distributed assembly
-  // (each process computes the cells of its nodes and of the slave nodes tied to them, the
-  // PETSc matrix gets its rows from their owners).
+  // and, with a PETSc solver, the distributed assembly (each process computes the cells of its
+  // nodes, of the slave nodes tied to them and of the contact slave nodes; the PETSc matrix gets
+  // its rows from their owners).
   std::optional<mesh::MeshPartition> partition;
   std::optional<mesh::SubMesh> piece;
   std::optional<solver::RowOwnership> row_ownership;
@@ -676,7 +676,7 @@ RunResult run_logged(const input::ProblemConfig& config, const RunOptions& optio
               *std::max_element(sizes.begin(), sizes.end()), seconds(partition_timer.seconds()));
     if (solver::uses_petsc(config.solver.linear.kind)) {
       row_ownership = tied.distribute(partition->node_owner, rank);
-      distributed_assembly = row_ownership.has_value();
+      distributed_assembly = true;
     }
   }
   log::info("mortise: {} | {} nodes, {} cells, {} dofs, {} blocks, {} thread(s){}",
@@ -694,10 +694,6 @@ RunResult run_logged(const input::ProblemConfig& config, const RunOptions& optio
         "linear solver {} is serial: each of the {} processes solves the whole system; choose "
         "solver.linear: mumps, gamg or hypre to distribute it",
         solver::name(config.solver.linear.kind), n_processes);
-  else if (n_processes > 1 && !distributed_assembly)
-    log::info(
-        "the assembly is replicated (every process assembles the whole system): the distributed "
-        "assembly does not cover contact interfaces and saddle-point tying yet");
   // How the run is shared among processes (summary.json "parallel").
   nlohmann::json parallel_json = {
       {"processes", n_processes},
@@ -706,6 +702,15 @@ RunResult run_logged(const input::ProblemConfig& config, const RunOptions& optio
                            ? "distributed"
                            : "replicated"}};
   if (partition) parallel_json["cells_per_process"] = partition->cell_counts();
+  // The interfaces' set-up (mortar integration of the ties) and the contact evaluation (search,
+  // integration, linearisation, active set) run whole on every process, identically.
+  if (n_processes > 1 && !tied.interface_names().empty()) {
+    parallel_json["interfaces"] = "replicated";
+    if (distributed_assembly && !tied.contact_interfaces().empty())
+      log::detail(
+          "contact interfaces are evaluated whole on every process; each process then completes "
+          "its rows of the condensed system");
+  }
   const solver::BlasInfo blas = solver::blas_info();
   log::info("linear algebra: {} ({})", blas.name, blas.path);
   if (!blas.optimised)
@@ -1025,6 +1030,12 @@ RunResult run_logged(const input::ProblemConfig& config, const RunOptions& optio
   // The figures up to here (writing this last summary is not counted).
   result.wall_seconds = timings.total = timer.seconds();
   timings.peak_memory_mb = peak_memory_mb();
+  if (solver::process_count() > 1) {  // every process's peak, for summary.json "parallel"
+    std::vector<double> peaks(static_cast<std::size_t>(solver::process_count()), 0.0);
+    peaks[static_cast<std::size_t>(solver::process_rank())] = timings.peak_memory_mb;
+    solver::sum_over_processes(peaks);
+    summary["parallel"]["peak_memory_mb"] = peaks;
+  }
   if (options.write_files) {
     summary["timings"] = timings_json(timings);
     summary["wall_seconds"] = result.wall_seconds;

@@ -44,48 +44,83 @@ struct SolidModel::Workspace {
 SolidModel::SolidModel(const mesh::Mesh& mesh, SolidModelDescription description)
     : mesh_(mesh), description_(std::move(description)), workspace_(std::make_unique<Workspace>()) {
   const Index n_nodes = mesh_.n_nodes();
-  fem::SparsityBuilder builder(n_nodes);
   std::vector<char> attached(n_nodes, 0);
   for (const SolidBlock& sb : description_.blocks) {
     const mesh::Block& block = mesh_.blocks[sb.block];
-    for (Index c = 0; c < block.n_cells(); ++c) {
-      builder.add_clique(block.cell(c));
-      for (Index n : block.cell(c)) attached[n] = 1;
-    }
-  }
-  for (Index n = 0; n < n_nodes; ++n)
-    if (!attached[n]) orphan_nodes_.push_back(n);
-  // Follower pressure couples only nodes of one face, which are nodes of one cell already; the
-  // cliques are added anyway so that loads on any surface stay inside the pattern.
-  for (const SurfaceLoad& load : description_.surface_loads) {
-    if (load.kind == SurfaceLoad::Kind::pressure && load.follower) symmetric_ = false;
-    for (const FaceGroup& g : load.groups) {
-      const int n = fem::n_nodes(g.face_type);
-      for (std::size_t f = 0; f * n < g.connectivity.size(); ++f)
-        builder.add_clique({g.connectivity.data() + f * n, static_cast<std::size_t>(n)});
-    }
-  }
-  pattern_ = builder.build();
-
-  for (const SolidBlock& sb : description_.blocks) {
-    const mesh::Block& block = mesh_.blocks[sb.block];
+    for (const Index n : block.connectivity) attached[n] = 1;
     const int n = fem::n_nodes(block.type);
-    block_scatter_.push_back(fem::make_scatter_map(pattern_, block.connectivity, n));
     block_colours_.push_back(fem::colour_groups(block.connectivity, n, n_nodes));
     block_rules_.push_back(&mechanics::default_rule(block.type));
   }
+  for (Index n = 0; n < n_nodes; ++n)
+    if (!attached[n]) orphan_nodes_.push_back(n);
   for (const SurfaceLoad& load : description_.surface_loads) {
-    auto& scatter = load_scatter_.emplace_back();
+    if (load.kind == SurfaceLoad::Kind::pressure && load.follower) symmetric_ = false;
     auto& colours = load_colours_.emplace_back();
-    for (const FaceGroup& g : load.groups) {
-      const int n = fem::n_nodes(g.face_type);
-      const bool needs_tangent = load.kind == SurfaceLoad::Kind::pressure && load.follower;
-      scatter.push_back(needs_tangent ? fem::make_scatter_map(pattern_, g.connectivity, n)
-                                      : fem::ScatterMap{});
-      colours.push_back(fem::colour_groups(g.connectivity, n, n_nodes));
-    }
+    for (const FaceGroup& g : load.groups)
+      colours.push_back(fem::colour_groups(g.connectivity, fem::n_nodes(g.face_type), n_nodes));
   }
   workspace_->threads.resize(std::max(1, omp_get_max_threads()));
+}
+
+const fem::SparseMatrix& SolidModel::pattern() {
+  if (!structure_built_) build_structure();
+  return pattern_;
+}
+
+void SolidModel::build_structure() {
+  // The cells (and load faces) this process computes: all of them, or after distribute() those
+  // touching its complete nodes. Follower pressure couples only nodes of one face, which are
+  // nodes of one cell already; the faces' cliques are added anyway so that loads on any
+  // surface stay inside the pattern.
+  const Index n_nodes = mesh_.n_nodes();
+  fem::SparsityBuilder builder(n_nodes);
+  const auto computed = [&](const std::vector<std::vector<Index>>& colours, std::size_t n_groups) {
+    std::vector<char> mask(n_groups, 0);
+    for (const std::vector<Index>& colour : colours)
+      for (const Index g : colour) mask[static_cast<std::size_t>(g)] = 1;
+    return mask;
+  };
+  std::vector<std::vector<char>> block_cells;
+  for (std::size_t b = 0; b < description_.blocks.size(); ++b) {
+    const mesh::Block& block = mesh_.blocks[description_.blocks[b].block];
+    block_cells.push_back(computed(block_colours_[b], static_cast<std::size_t>(block.n_cells())));
+    for (Index c = 0; c < block.n_cells(); ++c)
+      if (block_cells.back()[static_cast<std::size_t>(c)]) builder.add_clique(block.cell(c));
+  }
+  std::vector<std::vector<std::vector<char>>> load_faces;
+  for (std::size_t l = 0; l < description_.surface_loads.size(); ++l) {
+    auto& faces = load_faces.emplace_back();
+    const SurfaceLoad& load = description_.surface_loads[l];
+    for (std::size_t g = 0; g < load.groups.size(); ++g) {
+      const FaceGroup& group = load.groups[g];
+      const auto n = static_cast<std::size_t>(fem::n_nodes(group.face_type));
+      faces.push_back(computed(load_colours_[l][g], group.connectivity.size() / n));
+      for (std::size_t f = 0; f * n < group.connectivity.size(); ++f)
+        if (faces.back()[f]) builder.add_clique({group.connectivity.data() + f * n, n});
+    }
+  }
+  pattern_ = builder.build();
+  block_scatter_.clear();
+  for (std::size_t b = 0; b < description_.blocks.size(); ++b) {
+    const mesh::Block& block = mesh_.blocks[description_.blocks[b].block];
+    block_scatter_.push_back(fem::make_scatter_map(pattern_, block.connectivity,
+                                                   fem::n_nodes(block.type), block_cells[b]));
+  }
+  load_scatter_.clear();
+  for (std::size_t l = 0; l < description_.surface_loads.size(); ++l) {
+    const SurfaceLoad& load = description_.surface_loads[l];
+    auto& scatter = load_scatter_.emplace_back();
+    for (std::size_t g = 0; g < load.groups.size(); ++g) {
+      const FaceGroup& group = load.groups[g];
+      const bool needs_tangent = load.kind == SurfaceLoad::Kind::pressure && load.follower;
+      scatter.push_back(needs_tangent
+                            ? fem::make_scatter_map(pattern_, group.connectivity,
+                                                    fem::n_nodes(group.face_type), load_faces[l][g])
+                            : fem::ScatterMap{});
+    }
+  }
+  structure_built_ = true;
 }
 
 SolidModel::~SolidModel() = default;
@@ -100,16 +135,29 @@ void SolidModel::distribute(std::vector<char> owned, const std::vector<char>& co
                   n);
   MORTISE_CHECK(!distributed(), "SolidModel::distribute: called twice");
   owned_ = std::move(owned);
-  // Only the cells touching a node of `complete` (the colouring stays valid for any subset).
+  // Only the cells and load faces touching a node of `complete` (the colouring stays valid for
+  // any subset); the tangent's pattern and scatter maps are (re)built for those alone.
+  const auto touches_complete = [&](std::span<const Index> nodes) {
+    return std::any_of(nodes.begin(), nodes.end(),
+                       [&](Index n) { return complete[static_cast<std::size_t>(n)] != 0; });
+  };
   for (std::size_t b = 0; b < description_.blocks.size(); ++b) {
     const mesh::Block& block = mesh_.blocks[description_.blocks[b].block];
     for (std::vector<Index>& colour : block_colours_[b])
-      std::erase_if(colour, [&](Index c) {
-        const auto nodes = block.cell(c);
-        return std::none_of(nodes.begin(), nodes.end(),
-                            [&](Index n) { return complete[static_cast<std::size_t>(n)] != 0; });
-      });
+      std::erase_if(colour, [&](Index c) { return !touches_complete(block.cell(c)); });
   }
+  for (std::size_t l = 0; l < description_.surface_loads.size(); ++l)
+    for (std::size_t g = 0; g < description_.surface_loads[l].groups.size(); ++g) {
+      const FaceGroup& group = description_.surface_loads[l].groups[g];
+      const auto n = static_cast<std::size_t>(fem::n_nodes(group.face_type));
+      for (std::vector<Index>& colour : load_colours_[l][g])
+        std::erase_if(colour, [&](Index f) {
+          return !touches_complete(
+              {group.connectivity.data() + static_cast<std::size_t>(f) * n, n});
+        });
+    }
+  structure_built_ = false;
+  pattern_ = fem::SparseMatrix();
 }
 
 void SolidModel::assemble(double t, const fem::Vector& u, fem::Vector& R, fem::SparseMatrix* K) {
@@ -135,6 +183,7 @@ void SolidModel::assemble_here(double t, const fem::Vector& u, fem::Vector& R,
   R.setZero(n_dofs());
   double* values = nullptr;
   const int* outer = nullptr;
+  if (K && !structure_built_) build_structure();
   if (K) {
     if (K->rows() != pattern_.rows() || K->nonZeros() != pattern_.nonZeros()) *K = pattern_;
     K->coeffs().setZero();

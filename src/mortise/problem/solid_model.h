@@ -66,8 +66,9 @@ class SolidModel final : public solver::NonlinearProblem {
   ~SolidModel() override;
 
   Index n_dofs() const override { return 3 * mesh_.n_nodes(); }
-  /// The tangent's sparsity pattern (values zero); assemble() gives K this structure.
-  const fem::SparseMatrix& pattern() const { return pattern_; }
+  /// The tangent's sparsity pattern (values zero); assemble() gives K this structure. Built on
+  /// first use; after distribute() it holds the couplings of this process's cells only.
+  const fem::SparseMatrix& pattern();
   bool tangent_is_symmetric() const override { return symmetric_; }
   void assemble(double t, const fem::Vector& u, fem::Vector& R, fem::SparseMatrix* K) override;
   void prescribed(double t, solver::PrescribedDofs& out) const override;
@@ -97,8 +98,10 @@ class SolidModel final : public solver::NonlinearProblem {
   /// cells), so that the tangent's rows of those nodes are complete and the others are not;
   /// the residual is summed over the processes (each row from its owner), complete on every
   /// one. An element failure on any process fails the assembly on all, with the same message.
-  /// Collective: every process calls assemble() alike. Loads on faces and body forces are
-  /// computed whole. `complete` must contain `owned`.
+  /// Collective: every process calls assemble() alike. Loads on faces are computed on the faces
+  /// touching a complete node, body forces whole. The tangent's pattern then holds only the
+  /// couplings of the computed cells (its memory shrinks with the number of processes).
+  /// `complete` must contain `owned`.
   void distribute(std::vector<char> owned, const std::vector<char>& complete);
   bool distributed() const { return !owned_.empty(); }
 
@@ -107,6 +110,7 @@ class SolidModel final : public solver::NonlinearProblem {
   const mesh::Mesh& mesh_;
   SolidModelDescription description_;
   fem::SparseMatrix pattern_;
+  bool structure_built_ = false;  ///< pattern_ and the scatter maps
   bool symmetric_ = true;
   std::vector<fem::ScatterMap> block_scatter_;                  ///< per solid block
   std::vector<std::vector<std::vector<Index>>> block_colours_;  ///< per solid block
@@ -117,6 +121,9 @@ class SolidModel final : public solver::NonlinearProblem {
   std::vector<Index> orphan_nodes_;
   std::vector<char> owned_;  ///< per node, distributed assembly only
   std::unique_ptr<Workspace> workspace_;
+
+  /// The pattern and scatter maps of the cells and load faces in the colours.
+  void build_structure();
 
   void assemble_here(double t, const fem::Vector& u, fem::Vector& R, fem::SparseMatrix* K);
 };

@@ -21,19 +21,19 @@ double free_norm(const fem::Vector& R, const std::vector<char>& is_prescribed) {
 /// Imposes dx = dx_D on the prescribed dofs of K dx = rhs: the known values are moved to the
 /// right-hand side, their rows and columns replaced by the identity (K stays symmetric if it
 /// was).
-void apply_prescribed(fem::SparseMatrix& K, fem::Vector& rhs, const PrescribedDofs& prescribed,
-                      const std::vector<char>& is_prescribed, const fem::Vector& dx_prescribed) {
+/// The prescribed rows and columns of K become the identity's. The right-hand side's share of
+/// the prescribed increments is the caller's (NonlinearProblem::multiply, which knows which rows
+/// of K this process completed).
+void apply_prescribed(fem::SparseMatrix& K, const std::vector<char>& is_prescribed) {
   const int* outer = K.outerIndexPtr();
   const int* inner = K.innerIndexPtr();
   double* values = K.valuePtr();
   for (Index j = 0; j < K.cols(); ++j) {
     const bool col_prescribed = is_prescribed[j];
-    const double dj = col_prescribed ? dx_prescribed[j] : 0.0;
     bool diagonal_seen = !col_prescribed;
     for (int p = outer[j]; p < outer[j + 1]; ++p) {
       const int i = inner[p];
       if (col_prescribed) {
-        if (!is_prescribed[i]) rhs[i] -= values[p] * dj;
         values[p] = (i == j) ? 1.0 : 0.0;
         diagonal_seen = diagonal_seen || i == j;
       } else if (is_prescribed[i]) {
@@ -44,8 +44,6 @@ void apply_prescribed(fem::SparseMatrix& K, fem::Vector& rhs, const PrescribedDo
                   "internal error: the tangent's pattern lacks the diagonal of prescribed dof {}",
                   j);
   }
-  for (std::size_t k = 0; k < prescribed.dofs.size(); ++k)
-    rhs[prescribed.dofs[k]] = dx_prescribed[prescribed.dofs[k]];
 }
 
 }  // namespace
@@ -137,9 +135,14 @@ NewtonResult newton_solve(NonlinearProblem& problem, double t, fem::Vector& x,
                       settings.max_iterations, r, last_increment,
                       state_ok ? "" : ", the active set still changes"));
     }
+    // K dx = -R with the prescribed increments (first iteration only) moved to the right.
     rhs = -R;
-    apply_prescribed(K, rhs, prescribed, is_prescribed,
-                     k == 0 ? dx_prescribed : fem::Vector::Zero(n));
+    if (k == 0 && prescribed_change) {
+      problem.multiply(K, dx_prescribed, dx);
+      rhs -= dx;
+    }
+    for (const Index d : prescribed.dofs) rhs[d] = k == 0 ? dx_prescribed[d] : 0.0;
+    apply_prescribed(K, is_prescribed);
     const LinearSolverTimes linear_before = linear_solver.times();
     record.unknowns = K.rows();
     record.matrix_nonzeros = K.nonZeros();
@@ -170,7 +173,7 @@ NewtonResult newton_solve(NonlinearProblem& problem, double t, fem::Vector& x,
         gs.tolerance = std::max(1e-13 * rhs.norm(), 1e-3 * residual_target);
         dx.setZero(n);
         const GmresResult g =
-            fgmres([&](const fem::Vector& v, fem::Vector& w) { w = K * v; },
+            fgmres([&](const fem::Vector& v, fem::Vector& w) { problem.multiply(K, v, w); },
                    [&](const fem::Vector& v, fem::Vector& w) { preconditioner->apply(v, w); }, rhs,
                    dx, gs);
         record_extra.solve = krylov_timer.seconds() - spent(before_krylov);

@@ -77,6 +77,13 @@ class NonlinearProblem {
   }
   /// Newton's report on the last preconditioner(): whether FGMRES converged with it.
   virtual void preconditioner_result(bool /*converged*/) {}
+  /// w = K v for the tangent K of the last assemble() (FGMRES's operator). The default is the
+  /// product itself; a problem whose assembly completes only some rows of K on each process
+  /// (a distributed assembly) forms them where they are complete and sums over the processes.
+  /// Collective there: every process calls it at the same point.
+  virtual void multiply(const fem::SparseMatrix& K, const fem::Vector& v, fem::Vector& w) const {
+    w = K * v;
+  }
 };
 
 }  // namespace mortise::solver

@@ -4,13 +4,13 @@
 // active sets, cutbacks) itself, identically. The mesh is partitioned (Scotch, one part per
 // process); each process writes the VTU piece of its cells and process 0 the shared files.
 // With a PETSc linear solver (mumps, gamg, hypre) the system is solved distributed, each
-// process owning the rows of its nodes; for a model without contact (and with tying, if
-// condensed) the assembly is distributed too (each process computes the cells touching its
-// nodes and the slave nodes tied to them, and only its rows of the tangent are complete there;
-// the residual is summed over the processes). With contact or saddle-point tying every process
-// assembles the whole system. The SuiteSparse solvers solve it
-// on every process alike. Memory does not shrink with N yet: every process holds the mesh and
-// the whole (replicated) vectors and matrix pattern.
+// process owning the rows of its nodes, and the assembly is distributed too: each process
+// computes the cells touching its nodes, the slave nodes tied to them and the contact slave
+// nodes, and only its rows of the tangent are complete there (NonlinearProblem::multiply sums
+// products from them); the residual is summed over the processes. The interfaces are evaluated
+// whole on every process. The SuiteSparse solvers solve the whole system on every process
+// alike. Memory does not shrink with N yet: every process holds the mesh and the whole
+// (replicated) vectors and matrix pattern.
 //
 // Collectives (barrier, any_process, broadcast, ...) must be called by every process at the
 // same point of the run; since the run is replicated they are, and a failure seen by one process
