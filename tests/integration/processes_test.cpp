@@ -232,6 +232,22 @@ TEST_P(Processes, AgreeWithOneProcessAndPassTheChecks) {
       for (std::size_t i = 0; i < v.size(); ++i)
         EXPECT_LE(std::abs(it->second[i] - v[i]), 1e-10 * largest) << processes << " processes";
     }
+    // The recovered nodal stresses too (their point values computed distributed, each cell on
+    // one process, and summed).
+    const auto serial_stress = last_step(dir / "np1", "cauchy_stress", 1);
+    if (!serial_stress.empty()) {
+      const auto piece_stress = last_step(out, "cauchy_stress", processes);
+      double largest_stress = 0;
+      for (const auto& [x, v] : serial_stress)
+        for (double value : v) largest_stress = std::max(largest_stress, std::abs(value));
+      for (const auto& [x, v] : serial_stress) {
+        const auto it = piece_stress.find(x);
+        ASSERT_NE(it, piece_stress.end()) << "a node is in no piece";
+        for (std::size_t i = 0; i < v.size(); ++i)
+          EXPECT_LE(std::abs(it->second[i] - v[i]), 1e-10 * largest_stress + 1e-300)
+              << processes << " processes, stress";
+      }
+    }
     // Process 0 wrote the log, and says how many processes ran.
     std::ifstream log_file(out / "mortise.log");
     const std::string log_text((std::istreambuf_iterator<char>(log_file)),
@@ -314,6 +330,25 @@ TEST(ProcessesDistributedAssembly, AnElementInvertedOnOneProcessCutsBackOnAll) {
       for (std::size_t i = 0; i < v.size(); ++i)
         EXPECT_LE(std::abs(pieces.at(x)[i] - v[i]), 1e-10 * largest) << processes;
   }
+}
+
+TEST(ProcessesOutput, ExodusOnlyIsWrittenOnceAndEveryProcessComputesItsShareOfTheStresses) {
+  if (!solver::petsc_available()) GTEST_SKIP() << "this build has no PETSc";
+  if (!have_mpirun()) GTEST_SKIP() << "no mpirun";
+  // Without VTU only process 0 writes a file, but the stresses are computed by all (each its
+  // cells): every process must take part in producing the fields, or the run would hang.
+  const fs::path dir = scratch("exodus_only");
+  YAML::Node root = YAML::LoadFile((source_dir / "examples/cantilever/cantilever.yaml").string());
+  root["solver"]["linear"] = "mumps";
+  root["output"]["vtu"] = false;
+  root["output"]["exodus"] = true;
+  const fs::path input = dir / "cantilever_exodus.yaml";
+  std::ofstream(input) << YAML::Dump(root) << '\n';
+  ASSERT_EQ(run(input, dir / "np2", 2), 0) << "see " << dir / "np2.log";
+  EXPECT_TRUE(fs::exists(dir / "np2" / "results.exo"));
+  for (const auto& entry : fs::directory_iterator(dir / "np2"))
+    EXPECT_NE(entry.path().extension(), ".vtu") << entry.path();
+  EXPECT_EQ(summary(dir / "np2")["status"], "ok");
 }
 
 TEST(ProcessesOutput, APieceOneProcessCannotWriteStopsAll) {

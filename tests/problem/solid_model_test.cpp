@@ -152,6 +152,25 @@ TEST(SolidModel, DistributedAssemblyHoldsTheComputedCellsOnlyAndCompletesTheOwne
   EXPECT_LT(worst_R, 1e-13 * R_whole.cwiseAbs().maxCoeff());
   EXPECT_EQ(others, 0.0);
   EXPECT_GT(B.cwiseAbs().maxCoeff(), 0.0);
+  // Stresses at the quadrature points: the cells whose first node is owned are computed here,
+  // exactly as in the whole model; the others are left to their processes (zero here, summed).
+  Index computed = 0, left = 0;
+  for (std::size_t b = 0; b < f.description.blocks.size(); ++b) {
+    std::vector<double> sigma_whole, sigma_part, points_whole, points_part;
+    whole.quadrature_stresses(b, u, sigma_whole, points_whole);
+    part.quadrature_stresses(b, u, sigma_part, points_part);
+    ASSERT_EQ(sigma_whole.size(), sigma_part.size());
+    const mesh::Block& block = f.mesh.blocks[f.description.blocks[b].block];
+    const std::size_t per_cell = sigma_whole.size() / static_cast<std::size_t>(block.n_cells());
+    for (Index c = 0; c < block.n_cells(); ++c) {
+      const bool mine = owned[static_cast<std::size_t>(block.cell(c)[0])] != 0;
+      (mine ? computed : left) += 1;
+      for (std::size_t k = c * per_cell; k < (c + 1) * per_cell; ++k)
+        EXPECT_EQ(sigma_part[k], mine ? sigma_whole[k] : 0.0) << "block " << b << " cell " << c;
+    }
+  }
+  EXPECT_GT(computed, 0);
+  EXPECT_GT(left, 0);
 }
 
 TEST(SolidModel, ReactionsBalanceTheExternalLoadsAtEquilibrium) {

@@ -95,7 +95,8 @@ class ResultWriter {
                const std::filesystem::path& directory, bool has_multipliers,
                std::optional<double> resume_up_to, const mesh::SubMesh* piece)
       : mesh_(mesh),
-        fields_(make_field_producers(config, mesh, model, has_multipliers), config.output) {
+        fields_(make_field_producers(config, mesh, model, has_multipliers), config.output),
+        writes_(config.output.vtu || config.output.exodus) {
     // Names for the integer cell fields `block` (the block id) and `body` (1-based body).
     std::vector<std::string> block_names, body_names;
     for (std::size_t k = 0; k < config.bodies.size(); ++k)
@@ -133,7 +134,7 @@ class ResultWriter {
   /// The undeformed reference configuration at t = 0 (zero displacement, so zero stresses and
   /// strains), so that every run's output has a first frame (even when step 1 fails).
   void write_initial() {
-    if (!vtu_ && !exodus_) return;
+    if (!writes_) return;
     const fem::Vector zero = fem::Vector::Zero(3 * mesh_.n_nodes());
     write(0.0, zero, zero, {});
   }
@@ -141,7 +142,9 @@ class ResultWriter {
   /// `multipliers`: 3 per node, or empty (zero) without tied interfaces.
   void write(double time, const fem::Vector& u, const fem::Vector& reactions,
              std::span<const double> multipliers) {
-    if (!vtu_ && !exodus_) return;
+    // Every process produces the fields (the stresses are computed distributed), also those
+    // that write no file (Exodus only: process 0 writes it).
+    if (!writes_) return;
     const std::vector<output::Field>& all = fields_.produce({time, u, reactions, multipliers});
     if (vtu_) vtu_->write_step(time, mesh_, all);
     if (exodus_) exodus_->write_step(time, all);
@@ -152,6 +155,7 @@ class ResultWriter {
   FieldSet fields_;
   std::optional<output::VtuSeriesWriter> vtu_;
   std::optional<output::ExodusWriter> exodus_;
+  bool writes_ = false;  ///< some process writes results (VTU pieces, or Exodus on process 0)
 };
 
 nlohmann::json step_json(const solver::StepRecord& record) {

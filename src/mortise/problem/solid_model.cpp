@@ -356,6 +356,9 @@ void SolidModel::point_values(std::size_t b, const fem::Vector& u, const fem::Qu
   if (strain) strain->assign(n_points * 6, 0.0);
   if (points) points->assign(n_points * 3, 0.0);
   FirstError error;
+  // Distributed: each cell on the process owning its first node, the others' values are zero
+  // here and the sum over the processes completes them (exactly: one term each).
+  const bool share = distributed();
 #pragma omp parallel
   {
     mechanics::SolidScratch scratch;
@@ -363,6 +366,7 @@ void SolidModel::point_values(std::size_t b, const fem::Vector& u, const fem::Qu
 #pragma omp for schedule(static)
     for (Index c = 0; c < block.n_cells(); ++c) {
       const auto nodes = block.cell(c);
+      if (share && !owned_[static_cast<std::size_t>(nodes[0])]) continue;
       for (int i = 0; i < n; ++i)
         for (int d = 0; d < 3; ++d) {
           X[3 * i + d] = mesh_.coordinates[3 * nodes[i] + d];
@@ -381,7 +385,19 @@ void SolidModel::point_values(std::size_t b, const fem::Vector& u, const fem::Qu
       }
     }
   }
-  error.rethrow();
+  if (!share) {
+    error.rethrow();
+    return;
+  }
+  std::optional<std::string> failure;
+  try {
+    error.rethrow();
+  } catch (const Error& e) {
+    failure = e.what();
+  }
+  if (const std::optional<std::string> first = solver::first_error(failure)) throw Error(*first);
+  for (std::vector<double>* values : {sigma, strain, points})
+    if (values) solver::sum_over_processes(*values);
 }
 
 void SolidModel::quadrature_stresses(std::size_t b, const fem::Vector& u,

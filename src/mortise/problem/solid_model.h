@@ -82,6 +82,8 @@ class SolidModel final : public solver::NonlinearProblem {
                            std::vector<double>& points) const;
   /// Cauchy stress, strain (mechanics::PointOutputs) and reference positions at the points of
   /// `rule` in every cell of solid block b, cell-major; null outputs are skipped. Threaded.
+  /// Distributed: each process computes the cells whose first node it owns and the values are
+  /// summed over the processes (collective; every process gets all of them).
   void point_values(std::size_t b, const fem::Vector& u, const fem::QuadratureRule& rule,
                     std::vector<double>* sigma, std::vector<double>* strain,
                     std::vector<double>* points = nullptr) const;
