@@ -64,7 +64,7 @@ SolidModel::SolidModel(const mesh::Mesh& mesh, SolidModelDescription description
 }
 
 const fem::SparseMatrix& SolidModel::pattern() {
-  if (!structure_built_) build_structure();
+  if (!structure_built_ || pattern_.rows() != pattern_rows_) build_structure();
   return pattern_;
 }
 
@@ -100,7 +100,10 @@ void SolidModel::build_structure() {
         if (faces.back()[f]) builder.add_clique({group.connectivity.data() + f * n, n});
     }
   }
-  pattern_ = builder.build();
+  fem::SparseMatrix built = builder.build();
+  pattern_.swap(built);  // not pattern_ = builder.build(): Eigen's move assignment copies
+  pattern_rows_ = pattern_.rows();
+  pattern_nonzeros_ = pattern_.nonZeros();
   block_scatter_.clear();
   for (std::size_t b = 0; b < description_.blocks.size(); ++b) {
     const mesh::Block& block = mesh_.blocks[description_.blocks[b].block];
@@ -158,6 +161,7 @@ void SolidModel::distribute(std::vector<char> owned, const std::vector<char>& co
     }
   structure_built_ = false;
   pattern_ = fem::SparseMatrix();
+  pattern_rows_ = pattern_nonzeros_ = 0;
 }
 
 void SolidModel::assemble(double t, const fem::Vector& u, fem::Vector& R, fem::SparseMatrix* K) {
@@ -185,7 +189,14 @@ void SolidModel::assemble_here(double t, const fem::Vector& u, fem::Vector& R,
   const int* outer = nullptr;
   if (K && !structure_built_) build_structure();
   if (K) {
-    if (K->rows() != pattern_.rows() || K->nonZeros() != pattern_.nonZeros()) *K = pattern_;
+    // K takes the pattern itself (swapped, not copied: one matrix in memory; Eigen's move
+    // assignment copies); pattern() builds it again if asked. The caller keeps K, e.g.
+    // Newton's matrix over all steps.
+    if (K->rows() != pattern_rows_ || K->nonZeros() != pattern_nonzeros_) {
+      pattern();
+      K->swap(pattern_);
+    }
+    pattern_ = fem::SparseMatrix();
     K->coeffs().setZero();
     values = K->valuePtr();
     outer = K->outerIndexPtr();

@@ -67,7 +67,9 @@ class SolidModel final : public solver::NonlinearProblem {
 
   Index n_dofs() const override { return 3 * mesh_.n_nodes(); }
   /// The tangent's sparsity pattern (values zero); assemble() gives K this structure. Built on
-  /// first use; after distribute() it holds the couplings of this process's cells only.
+  /// first use; after distribute() it holds the couplings of this process's cells only. Not
+  /// kept once an assembled K has the structure: the reference is valid until the next
+  /// assemble(), and a later call builds the pattern again.
   const fem::SparseMatrix& pattern();
   bool tangent_is_symmetric() const override { return symmetric_; }
   void assemble(double t, const fem::Vector& u, fem::Vector& R, fem::SparseMatrix* K) override;
@@ -111,8 +113,11 @@ class SolidModel final : public solver::NonlinearProblem {
   struct Workspace;
   const mesh::Mesh& mesh_;
   SolidModelDescription description_;
+  /// The tangent's structure: built with the scatter maps, released once a K has it (the
+  /// caller keeps K), built again if asked for.
   fem::SparseMatrix pattern_;
-  bool structure_built_ = false;  ///< pattern_ and the scatter maps
+  Index pattern_rows_ = 0, pattern_nonzeros_ = 0;
+  bool structure_built_ = false;  ///< the scatter maps (and pattern_ with them)
   bool symmetric_ = true;
   std::vector<fem::ScatterMap> block_scatter_;                  ///< per solid block
   std::vector<std::vector<std::vector<Index>>> block_colours_;  ///< per solid block

@@ -50,7 +50,8 @@ void apply_prescribed(fem::SparseMatrix& K, const std::vector<char>& is_prescrib
 
 NewtonResult newton_solve(NonlinearProblem& problem, double t, fem::Vector& x,
                           const NewtonSettings& settings, LinearSolver& linear_solver,
-                          const IterationObserver& observer, const std::function<bool()>& stop) {
+                          const IterationObserver& observer, const std::function<bool()>& stop,
+                          fem::SparseMatrix* tangent) {
   NewtonResult result;
   const Index n = problem.n_dofs();
   MORTISE_CHECK(x.size() == n, "internal error: state has {} entries, problem {} dofs", x.size(),
@@ -69,7 +70,8 @@ NewtonResult newton_solve(NonlinearProblem& problem, double t, fem::Vector& x,
     if (dx_prescribed[d] != 0.0) prescribed_change = true;
   }
 
-  fem::SparseMatrix K;
+  fem::SparseMatrix own_tangent;
+  fem::SparseMatrix& K = tangent ? *tangent : own_tangent;
   fem::Vector R(n), rhs(n), dx(n);
   std::string linear_solver_name;
   // FGMRES with the problem's preconditioner: its set-up besides the factorisation (counted as
@@ -215,7 +217,8 @@ SteppingResult run_steps(NonlinearProblem& problem, fem::Vector& x, const Steppi
   SteppingResult result;
   double t = start.time;
   int step = start.step;
-  fem::Vector x_previous;  // the converged state one step before x (extrapolation)
+  fem::Vector x_previous;     // the converged state one step before x (extrapolation)
+  fem::SparseMatrix tangent;  // Newton's matrix, for all steps
   double t_previous = 0;
   for (std::size_t k = start.next_target; k < steps.times.size(); ++k) {
     const double target = steps.times[k];
@@ -234,8 +237,8 @@ SteppingResult run_steps(NonlinearProblem& problem, fem::Vector& x, const Steppi
           observer.on_iteration(step + 1, t_next, r);
         };
       problem.begin_step(t_next, x);
-      NewtonResult nr =
-          newton_solve(problem, t_next, x_try, newton, linear_solver, on_iteration, observer.stop);
+      NewtonResult nr = newton_solve(problem, t_next, x_try, newton, linear_solver, on_iteration,
+                                     observer.stop, &tangent);
       result.assembly_seconds += nr.assembly_seconds;
       result.linear_times += nr.linear_times;
       if (nr.converged) {

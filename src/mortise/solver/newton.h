@@ -66,11 +66,14 @@ using IterationObserver = std::function<void(const IterationRecord&)>;
 
 /// Solves R(x, t) = 0 starting from x (in/out). On failure x is left at the last iterate.
 /// `stop`, if given, is polled before every iteration: when it returns true the solve fails
-/// with "interrupted".
+/// with "interrupted". `tangent`, if given, is the tangent's storage, kept between calls
+/// (run_steps passes one for all its steps: the matrix is allocated once, and the problem need
+/// not keep a copy of its pattern to give it its structure again).
 NewtonResult newton_solve(NonlinearProblem& problem, double t, fem::Vector& x,
                           const NewtonSettings& settings, LinearSolver& linear_solver,
                           const IterationObserver& observer = {},
-                          const std::function<bool()>& stop = {});
+                          const std::function<bool()>& stop = {},
+                          fem::SparseMatrix* tangent = nullptr);
 
 struct StepRecord {
   int step = 0;  ///< 1-based count of completed steps
