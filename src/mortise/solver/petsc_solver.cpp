@@ -58,6 +58,9 @@ struct PetscSolver::Impl {
   std::vector<Index> owned_rows;
   std::vector<PetscInt> local_row_ptr, local_cols;
   std::vector<PetscScalar> local_values;
+  /// Several processes: entry k of the owned rows -> its place in the distributed matrix's
+  /// diagonal block (p >= 0: its value array at p) or off-diagonal block (p < 0: at -p - 1).
+  std::vector<PetscInt> block_position;
   bool extracted_by_columns = false;  ///< the owned rows were read as columns (symmetric)
   Vec x_all = nullptr;
   VecScatter to_all = nullptr;
@@ -180,9 +183,9 @@ struct PetscSolver::Impl {
   }
 
   /// This process's rows of M (number_rows()) in compressed rows (local_row_ptr, local_cols with
-  /// PETSc's column numbers, local_values; csr_to_csc maps each entry to its position in M's
-  /// column storage), sorted in each row as PETSc stores them.
-  void extract_owned_rows(const fem::SparseMatrix& M) {
+  /// PETSc's column numbers, local_values if `with_values`; csr_to_csc maps each entry to its
+  /// position in M's column storage), sorted in each row as PETSc stores them.
+  void extract_owned_rows(const fem::SparseMatrix& M, bool with_values = true) {
     const auto n = static_cast<PetscInt>(M.cols());
     const int* outer = M.outerIndexPtr();
     const int* inner = M.innerIndexPtr();
@@ -211,6 +214,7 @@ struct PetscSolver::Impl {
           csr_to_csc[k] = p;
         }
     }
+    if (!with_values) return;
     local_values.resize(nnz);
     for (std::size_t k = 0; k < nnz; ++k) local_values[k] = M.valuePtr()[csr_to_csc[k]];
   }
@@ -218,7 +222,7 @@ struct PetscSolver::Impl {
   /// extract_owned_rows() of a symmetric M, read as its columns (row i is column i, contiguous in
   /// M's storage): a distributed assembly may complete only those (LinearSolver::
   /// set_row_ownership).
-  void extract_owned_columns(const fem::SparseMatrix& M) {
+  void extract_owned_columns(const fem::SparseMatrix& M, bool with_values = true) {
     const int* outer = M.outerIndexPtr();
     const int* inner = M.innerIndexPtr();
     const auto n_local = static_cast<PetscInt>(owned_rows.size());
@@ -242,6 +246,7 @@ struct PetscSolver::Impl {
         csr_to_csc[static_cast<std::size_t>(local_row_ptr[i]) + e] = row[e].second;
       }
     }
+    if (!with_values) return;
     local_values.resize(nnz);
     for (std::size_t k = 0; k < nnz; ++k) local_values[k] = M.valuePtr()[csr_to_csc[k]];
   }
@@ -256,9 +261,9 @@ struct PetscSolver::Impl {
         (null_space.block_size > 1 && n % null_space.block_size == 0) ? null_space.block_size : 1;
     number_rows(n, bs);
     if (symmetric)
-      extract_owned_columns(M);
+      extract_owned_columns(M, false);
     else
-      extract_owned_rows(M);
+      extract_owned_rows(M, false);
     extracted_by_columns = symmetric;
     const PetscInt n_local = row_end - row_begin;
     destroy_matrix();
@@ -266,24 +271,54 @@ struct PetscSolver::Impl {
     check(MatSetSizes(A, n_local, n_local, n, n), "MatSetSizes");
     if (bs > 1) check(MatSetBlockSize(A, bs), "MatSetBlockSize");
     check(MatSetType(A, MATMPIAIJ), "MatSetType");
-    check(MatMPIAIJSetPreallocationCSR(A, local_row_ptr.data(), local_cols.data(),
-                                       local_values.data()),
+    // The structure only (zeros); refresh_distributed() writes the values.
+    check(MatMPIAIJSetPreallocationCSR(A, local_row_ptr.data(), local_cols.data(), nullptr),
           "MatMPIAIJSetPreallocationCSR");
+    // Each row's entries are sorted by PETSc's column, and PETSc keeps that order in both
+    // blocks (the off-diagonal block's compacted columns follow the global order): an entry's
+    // place in its block is its row's start there plus the entries of that block before it.
+    block_position.assign(csr_to_csc.size(), 0);
+    PetscInt diagonal = 0, off_diagonal = 0;
+    for (PetscInt i = 0; i + row_begin < row_end; ++i)
+      for (PetscInt k = local_row_ptr[i]; k < local_row_ptr[i + 1]; ++k) {
+        const bool in_diagonal = local_cols[k] >= row_begin && local_cols[k] < row_end;
+        block_position[k] = in_diagonal ? diagonal++ : -(off_diagonal++) - 1;
+      }
+    Mat Ad = nullptr, Ao = nullptr;
+    check(MatMPIAIJGetSeqAIJ(A, &Ad, &Ao, nullptr), "MatMPIAIJGetSeqAIJ");
+    MatInfo info_d, info_o;
+    check(MatGetInfo(Ad, MAT_LOCAL, &info_d), "MatGetInfo");
+    check(MatGetInfo(Ao, MAT_LOCAL, &info_o), "MatGetInfo");
+    MORTISE_CHECK(static_cast<PetscInt>(info_d.nz_used) == diagonal &&
+                      static_cast<PetscInt>(info_o.nz_used) == off_diagonal,
+                  "internal error: PETSc's distributed matrix holds {} + {} entries, {} + {} given",
+                  info_d.nz_used, info_o.nz_used, diagonal, off_diagonal);
+    // PETSc holds the structure now; the values go straight into its blocks.
+    local_row_ptr = {};
+    local_cols = {};
+    refresh_distributed(M);
     finish_matrix();
     check(VecScatterCreateToAll(x, &to_all, &x_all), "VecScatterCreateToAll");
   }
 
-  /// Several processes: M's new values (same pattern) into this process's rows of A.
+  /// Several processes: M's new values (same pattern) into this process's rows of A, written
+  /// into its diagonal and off-diagonal blocks' value arrays.
   void refresh_distributed(const fem::SparseMatrix& M) {
+    Mat Ad = nullptr, Ao = nullptr;
+    check(MatMPIAIJGetSeqAIJ(A, &Ad, &Ao, nullptr), "MatMPIAIJGetSeqAIJ");
+    PetscScalar *ad = nullptr, *ao = nullptr;
+    check(MatSeqAIJGetArray(Ad, &ad), "MatSeqAIJGetArray");
+    check(MatSeqAIJGetArray(Ao, &ao), "MatSeqAIJGetArray");
     const double* v = M.valuePtr();
-    for (std::size_t k = 0; k < csr_to_csc.size(); ++k) local_values[k] = v[csr_to_csc[k]];
-    for (PetscInt i = 0; i + row_begin < row_end; ++i) {
-      const PetscInt row = row_begin + i;
-      const PetscInt begin = local_row_ptr[i];
-      check(MatSetValues(A, 1, &row, local_row_ptr[i + 1] - begin, local_cols.data() + begin,
-                         local_values.data() + begin, INSERT_VALUES),
-            "MatSetValues");
+    for (std::size_t k = 0; k < csr_to_csc.size(); ++k) {
+      const PetscInt p = block_position[k];
+      (p >= 0 ? ad[p] : ao[-p - 1]) = v[csr_to_csc[k]];
     }
+    check(MatSeqAIJRestoreArray(Ao, &ao), "MatSeqAIJRestoreArray");
+    check(MatSeqAIJRestoreArray(Ad, &ad), "MatSeqAIJRestoreArray");
+    // The blocks' states changed; an assembly (nothing stashed: no communication of values)
+    // increases the distributed matrix's too, so that the KSP sets its preconditioner (or
+    // factorisation) up again.
     check(MatAssemblyBegin(A, MAT_FINAL_ASSEMBLY), "MatAssemblyBegin");
     check(MatAssemblyEnd(A, MAT_FINAL_ASSEMBLY), "MatAssemblyEnd");
   }
