@@ -161,6 +161,26 @@ nlohmann::json summary(const fs::path& out) {
   return nlohmann::json::parse(in);
 }
 
+/// The point field `name` of the last step in the pieces written by `processes` processes
+/// equals the one-process run's at every node, to 1e-10 of its largest magnitude.
+void expect_pieces_match(const fs::path& serial_out, const fs::path& out, int processes,
+                         const std::string& name) {
+  const auto serial = last_step(serial_out, name, 1);
+  const auto pieces = last_step(out, name, processes);
+  EXPECT_EQ(pieces.size(), serial.size()) << name;
+  double largest = 0;
+  for (const auto& [x, v] : serial)
+    for (double value : v) largest = std::max(largest, std::abs(value));
+  for (const auto& [x, v] : serial) {
+    const auto it = pieces.find(x);
+    ASSERT_NE(it, pieces.end()) << "a node is in no piece";
+    ASSERT_EQ(it->second.size(), v.size()) << name;
+    for (std::size_t i = 0; i < v.size(); ++i)
+      EXPECT_LE(std::abs(it->second[i] - v[i]), 1e-10 * largest)
+          << processes << " processes, " << name;
+  }
+}
+
 struct Case {
   const char* example;
   const char* linear;
@@ -218,36 +238,11 @@ TEST_P(Processes, AgreeWithOneProcessAndPassTheChecks) {
       }
     }
     // The pieces of the last step hold every node once or more, with the one-process
-    // displacement to 1e-10 of the largest.
-    const auto serial = last_step(dir / "np1", "displacement", 1);
-    const auto pieces = last_step(out, "displacement", processes);
-    EXPECT_EQ(pieces.size(), serial.size());
-    double largest = 0;
-    for (const auto& [x, v] : serial)
-      for (double value : v) largest = std::max(largest, std::abs(value));
-    for (const auto& [x, v] : serial) {
-      const auto it = pieces.find(x);
-      ASSERT_NE(it, pieces.end()) << "a node is in no piece";
-      ASSERT_EQ(it->second.size(), v.size());
-      for (std::size_t i = 0; i < v.size(); ++i)
-        EXPECT_LE(std::abs(it->second[i] - v[i]), 1e-10 * largest) << processes << " processes";
-    }
-    // The recovered nodal stresses too (their point values computed distributed, each cell on
-    // one process, and summed).
-    const auto serial_stress = last_step(dir / "np1", "cauchy_stress", 1);
-    if (!serial_stress.empty()) {
-      const auto piece_stress = last_step(out, "cauchy_stress", processes);
-      double largest_stress = 0;
-      for (const auto& [x, v] : serial_stress)
-        for (double value : v) largest_stress = std::max(largest_stress, std::abs(value));
-      for (const auto& [x, v] : serial_stress) {
-        const auto it = piece_stress.find(x);
-        ASSERT_NE(it, piece_stress.end()) << "a node is in no piece";
-        for (std::size_t i = 0; i < v.size(); ++i)
-          EXPECT_LE(std::abs(it->second[i] - v[i]), 1e-10 * largest_stress + 1e-300)
-              << processes << " processes, stress";
-      }
-    }
+    // displacement to 1e-10 of the largest; the recovered nodal stresses too (their point
+    // values computed distributed, each cell on one process, and summed).
+    expect_pieces_match(dir / "np1", out, processes, "displacement");
+    if (!last_step(dir / "np1", "cauchy_stress", 1).empty())
+      expect_pieces_match(dir / "np1", out, processes, "cauchy_stress");
     // Process 0 wrote the log, and says how many processes ran.
     std::ifstream log_file(out / "mortise.log");
     const std::string log_text((std::istreambuf_iterator<char>(log_file)),
