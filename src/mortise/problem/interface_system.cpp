@@ -313,7 +313,8 @@ void InterfaceSystem::assemble_with_contact(double t, const fem::Vector& x, fem:
   phases_.solid += phase.seconds();
   condensation_.reduce(R_full_, R_reduced_);
   if (!condensation_.empty()) {
-    if (K_reduced_.rows() != n_reduced_) K_reduced_ = condensation_.prepare(solid_.pattern());
+    // K_full_ has the structure's pattern now (the structure keeps no copy of it).
+    if (K_reduced_.rows() != n_reduced_) K_reduced_ = condensation_.prepare(K_full_);
     condensation_.reduce(K_full_, K_reduced_);
   }
   const fem::SparseMatrix& K_r = structure_tangent();
