@@ -254,16 +254,20 @@ TEST(Stepping, NanInTheResidualCutsBackThenNamesTheStep) {
   EXPECT_TRUE(u.allFinite()) << "the state is the last converged one";
 }
 
+/// The 6 x 6 pattern of two coupled nodes (zero values).
+fem::SparseMatrix two_node_pattern() {
+  fem::SparsityBuilder b(2);
+  const Index pair[2] = {0, 1};
+  b.add_clique(pair);
+  return b.build();
+}
+
 // A linear problem converges after ONE solve with the default rule (the increment test is off);
 // with an increment tolerance it needs a second, round-off-sized correction.
 TEST(Newton, LinearProblemNeedsOneSolveByDefault) {
   struct Linear final : NonlinearProblem {
     fem::SparseMatrix K0;
-    Linear() {
-      fem::SparsityBuilder b(2);
-      const Index pair[2] = {0, 1};
-      b.add_clique(pair);
-      K0 = b.build();
+    Linear() : K0(two_node_pattern()) {
       for (int i = 0; i < 6; ++i) K0.coeffRef(i, i) = 2.0 + i;
       K0.coeffRef(0, 3) = K0.coeffRef(3, 0) = -1.0;
     }
@@ -300,11 +304,7 @@ TEST(Newton, PrescribedIncrementsEnterTheRightHandSideThroughTheProblemsProduct)
     fem::SparseMatrix K0;
     bool exact_product = true;
     mutable int products = 0;
-    Partial() {
-      fem::SparsityBuilder b(2);
-      const Index pair[2] = {0, 1};
-      b.add_clique(pair);
-      K0 = b.build();
+    Partial() : K0(two_node_pattern()) {
       for (int i = 0; i < 6; ++i) K0.coeffRef(i, i) = 4.0 + i;
       K0.coeffRef(0, 3) = K0.coeffRef(3, 0) = -1.5;
       K0.coeffRef(0, 4) = K0.coeffRef(4, 0) = 0.5;

@@ -289,9 +289,8 @@ void InterfaceSystem::assemble_parts(double t, const fem::Vector& x, fem::Vector
     *K = system_pattern;
   if (n_saddle_ == 0) {
     // Distributed: the linear solver reads of a symmetric matrix only this process's columns.
-    const bool own_columns = !owned_reduced_.empty() && tangent_is_symmetric();
     condensation_.reduce(
-        K_full_, *K, own_columns ? std::span<const char>(owned_reduced_) : std::span<const char>());
+        K_full_, *K, own_columns() ? std::span<const char>(owned_rows_) : std::span<const char>());
     return;
   }
   condensation_.reduce(K_full_, K_reduced_);
@@ -600,12 +599,10 @@ solver::RowOwnership InterfaceSystem::distribute(std::span<const int> node_owner
       if (const Index r = condensation_.reduced_index(d); r >= 0)
         full_of[static_cast<std::size_t>(r)] = d;
     const fem::SparseMatrix& T = condensation_.transformation();
-    owned_reduced_.assign(static_cast<std::size_t>(n_reduced_), 0);
     for (Index r = 0; r < n_reduced_; ++r) {
       const Index node = full_of[static_cast<std::size_t>(r)] / 3;
       const int owner = node_owner[node];
       ownership.owner[static_cast<std::size_t>(r)] = owner;
-      owned_reduced_[static_cast<std::size_t>(r)] = owner == rank;
       if (!needed[static_cast<std::size_t>(node)]) continue;
       for (fem::SparseMatrix::InnerIterator it(T, r); it; ++it)
         if (condensation_.reduced_index(static_cast<Index>(it.row())) < 0)
@@ -651,7 +648,7 @@ void InterfaceSystem::multiply(const fem::SparseMatrix& K, const fem::Vector& v,
   const double* values = K.valuePtr();
   // A symmetric T^T K T is complete in this process's columns only (assemble_parts), any other
   // system in its rows: each entry of K v is then formed on one process.
-  const bool by_columns = !owned_reduced_.empty() && tangent_is_symmetric();
+  const bool by_columns = own_columns();
   for (Index j = 0; j < K.cols(); ++j) {
     const double vj = v[j];
     if (vj == 0.0) continue;

@@ -120,8 +120,6 @@ class InterfaceSystem final : public solver::NonlinearProblem {
   std::vector<Index> contact_offset_;  ///< per contact interface: first unknown, or -1
   solver::TieCondensation condensation_;
   Index n_reduced_ = 0, n_saddle_ = 0, n_contact_ = 0;
-  /// Distributed (distribute() with tying): per reduced unknown, whether this process owns it.
-  std::vector<char> owned_reduced_;
   /// Distributed: per unknown of the system, whether this process owns (completes) its row.
   std::vector<char> owned_rows_;
   fem::SparseMatrix B_reduced_;   ///< saddle-point tying rows on the reduced unknowns
@@ -143,6 +141,12 @@ class InterfaceSystem final : public solver::NonlinearProblem {
   std::vector<std::pair<Index, double>> e_rhs_;
   AssemblyPhases phases_;
 
+  /// Distributed with condensed ties and a symmetric T^T K T (no saddle points, no contact:
+  /// the unknowns are the reduced ones): this process computes only its columns of T^T K T,
+  /// which the linear solver reads as its rows.
+  bool own_columns() const {
+    return !owned_rows_.empty() && !condensation_.empty() && tangent_is_symmetric();
+  }
   bool tie_structure_ready_ = false;
   /// Without contact: the tie condensation's products of the structure's pattern and, with
   /// saddle points, the system's pattern (at the first assembly with a tangent).

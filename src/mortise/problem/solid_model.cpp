@@ -41,6 +41,23 @@ struct SolidModel::Workspace {
   std::vector<Thread> threads;
 };
 
+namespace {
+
+/// Runs `work`; a failure on any process (also std::bad_alloc: the others must not wait) becomes
+/// the same mortise::Error on all, with the lowest-ranked failing process's message. Collective.
+template <typename Work>
+void agreed_on_every_process(Work&& work) {
+  std::optional<std::string> failure;
+  try {
+    work();
+  } catch (const std::exception& e) {
+    failure = e.what();
+  }
+  if (const std::optional<std::string> first = solver::first_error(failure)) throw Error(*first);
+}
+
+}  // namespace
+
 SolidModel::SolidModel(const mesh::Mesh& mesh, SolidModelDescription description)
     : mesh_(mesh), description_(std::move(description)), workspace_(std::make_unique<Workspace>()) {
   const Index n_nodes = mesh_.n_nodes();
@@ -169,13 +186,7 @@ void SolidModel::assemble(double t, const fem::Vector& u, fem::Vector& R, fem::S
     assemble_here(t, u, R, K);
     return;
   }
-  std::optional<std::string> failure;
-  try {
-    assemble_here(t, u, R, K);
-  } catch (const std::exception& e) {  // also std::bad_alloc: the others must not wait
-    failure = e.what();
-  }
-  if (const std::optional<std::string> first = solver::first_error(failure)) throw Error(*first);
+  agreed_on_every_process([&] { assemble_here(t, u, R, K); });
   // Each row from the process owning its node: complete there, partial elsewhere.
   for (Index n = 0; n < mesh_.n_nodes(); ++n)
     if (!owned_[static_cast<std::size_t>(n)]) R.segment<3>(3 * n).setZero();
@@ -400,13 +411,7 @@ void SolidModel::point_values(std::size_t b, const fem::Vector& u, const fem::Qu
     error.rethrow();
     return;
   }
-  std::optional<std::string> failure;
-  try {
-    error.rethrow();
-  } catch (const Error& e) {
-    failure = e.what();
-  }
-  if (const std::optional<std::string> first = solver::first_error(failure)) throw Error(*first);
+  agreed_on_every_process([&] { error.rethrow(); });
   for (std::vector<double>* values : {sigma, strain, points})
     if (values) solver::sum_over_processes(*values);
 }
