@@ -192,15 +192,53 @@ INSTANTIATE_TEST_SUITE_P(
 // result must be the serial one bit for bit, whatever the thread count. 12 x 12 quad4 and tri3
 // faces (the loop is threaded from 64 faces), every node linearised, random multipliers. Also
 // run under ThreadSanitizer (make tsan).
+/// The same geometry bit for bit: values, D, M, gap rows and K_c triplets in the same order.
+void expect_same_geometry(const ContactGeometry& a, const ContactGeometry& b) {
+  EXPECT_EQ(a.linearized_faces, b.linearized_faces);
+  EXPECT_EQ(a.D, b.D);
+  EXPECT_EQ(a.gap, b.gap);
+  const auto same_matrix = [](const RowMatrix& x, const RowMatrix& y) {
+    if (x.rows() != y.rows() || x.cols() != y.cols() || x.nonZeros() != y.nonZeros()) return false;
+    for (Index r = 0; r < x.outerSize(); ++r) {
+      RowMatrix::InnerIterator ix(x, r), iy(y, r);
+      for (; ix && iy; ++ix, ++iy)
+        if (ix.col() != iy.col() || ix.value() != iy.value()) return false;
+      if (ix || iy) return false;
+    }
+    return true;
+  };
+  EXPECT_TRUE(same_matrix(a.D_matrix, b.D_matrix));
+  EXPECT_TRUE(same_matrix(a.M, b.M));
+  ASSERT_EQ(a.dgap.size(), b.dgap.size());
+  for (std::size_t j = 0; j < a.dgap.size(); ++j) {
+    EXPECT_EQ(a.dgap[j].dof, b.dgap[j].dof) << "slave node " << j;
+    EXPECT_EQ(a.dgap[j].value, b.dgap[j].value) << "slave node " << j;
+  }
+  ASSERT_EQ(a.K_c.size(), b.K_c.size());
+  for (std::size_t k = 0; k < a.K_c.size(); ++k) {
+    ASSERT_EQ(a.K_c[k].row(), b.K_c[k].row()) << "triplet " << k;
+    ASSERT_EQ(a.K_c[k].col(), b.K_c[k].col()) << "triplet " << k;
+    ASSERT_EQ(a.K_c[k].value(), b.K_c[k].value()) << "triplet " << k;
+  }
+  EXPECT_EQ(a.statistics.candidates, b.statistics.candidates);
+  EXPECT_EQ(a.statistics.overlapping, b.statistics.overlapping);
+  EXPECT_EQ(a.statistics.projection_failures, b.statistics.projection_failures);
+}
+
+std::vector<Vec3> random_multipliers(Index n, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> d(-1.0, 1.0);
+  std::vector<Vec3> z(static_cast<std::size_t>(n));
+  for (Vec3& v : z) v = Vec3(0.1 * d(rng), 0.1 * d(rng), -1.0 + 0.2 * d(rng));
+  return z;
+}
+
 TEST(ContactGeometryThreads, IdenticalForAnyThreadCount) {
   for (const auto& [slave, master] :
        {std::pair{CellType::quad4, CellType::quad4}, std::pair{CellType::tri3, CellType::quad4}}) {
     const Patch p = make_patch(slave, master, 12, 13, 0.02, 0.01, mortar::MultiplierKind::dual);
     const Index ns = p.surfaces.n_slave();
-    std::mt19937 rng(5);
-    std::uniform_real_distribution<double> d(-1.0, 1.0);
-    std::vector<Vec3> z(ns);
-    for (Vec3& v : z) v = Vec3(0.1 * d(rng), 0.1 * d(rng), -1.0 + 0.2 * d(rng));
+    const std::vector<Vec3> z = random_multipliers(ns, 5);
     const std::vector<char> all(ns, 1);
     const int threads = omp_get_max_threads();
     omp_set_num_threads(1);
@@ -211,34 +249,101 @@ TEST(ContactGeometryThreads, IdenticalForAnyThreadCount) {
         evaluate_contact(p.surfaces, p.x, z, all, axes_of(p), options_for(p.surfaces));
     omp_set_num_threads(threads);
     ASSERT_GT(serial.linearized_faces, 64);
-    EXPECT_EQ(serial.linearized_faces, parallel.linearized_faces);
-    EXPECT_EQ(serial.D, parallel.D);
-    EXPECT_EQ(serial.gap, parallel.gap);
-    const auto same_matrix = [](const RowMatrix& a, const RowMatrix& b) {
-      if (a.rows() != b.rows() || a.cols() != b.cols() || a.nonZeros() != b.nonZeros())
-        return false;
-      for (Index r = 0; r < a.outerSize(); ++r) {
-        RowMatrix::InnerIterator ia(a, r), ib(b, r);
-        for (; ia && ib; ++ia, ++ib)
-          if (ia.col() != ib.col() || ia.value() != ib.value()) return false;
-        if (ia || ib) return false;
-      }
-      return true;
-    };
-    EXPECT_TRUE(same_matrix(serial.D_matrix, parallel.D_matrix));
-    EXPECT_TRUE(same_matrix(serial.M, parallel.M));
-    for (Index j = 0; j < ns; ++j) {
-      EXPECT_EQ(serial.dgap[j].dof, parallel.dgap[j].dof) << "slave node " << j;
-      EXPECT_EQ(serial.dgap[j].value, parallel.dgap[j].value) << "slave node " << j;
-    }
-    ASSERT_EQ(serial.K_c.size(), parallel.K_c.size());
     ASSERT_GT(serial.K_c.size(), 0u);
-    for (std::size_t k = 0; k < serial.K_c.size(); ++k) {
-      ASSERT_EQ(serial.K_c[k].row(), parallel.K_c[k].row()) << "triplet " << k;
-      ASSERT_EQ(serial.K_c[k].col(), parallel.K_c[k].col()) << "triplet " << k;
-      ASSERT_EQ(serial.K_c[k].value(), parallel.K_c[k].value()) << "triplet " << k;
+    expect_same_geometry(serial, parallel);
+  }
+}
+
+// Three processes, played one after the other: each integrates its range of the slave faces and
+// hands its face-loop output to the exchange; the exchange of the last play concatenates them in
+// rank order. The merged geometry is the one process's bit for bit (the ranges are consecutive),
+// on linear and quadratic faces, and in both passes (values only; linearised with K_c).
+TEST(ContactGeometryShare, ProcessesSharingTheFaceLoopGiveTheOneProcessGeometryBitForBit) {
+  using Output = ContactWorkspace::ThreadOutput;
+  for (const auto& [slave, master] :
+       {std::pair{CellType::quad4, CellType::quad4}, std::pair{CellType::quad8, CellType::quad4}}) {
+    const Patch p = make_patch(slave, master, 9, 10, 0.02, 0.01, mortar::MultiplierKind::dual);
+    const Index ns = p.surfaces.n_slave();
+    const Index n_faces = static_cast<Index>(p.surfaces.slave_faces.size());
+    const std::vector<Vec3> z = random_multipliers(ns, 7);
+    for (const bool linearized : {false, true}) {
+      const std::vector<char> flags(ns, linearized ? 1 : 0);
+      const std::vector<Vec3> zs = linearized ? z : std::vector<Vec3>(ns, Vec3::Zero());
+      const ContactGeometry one =
+          evaluate_contact(p.surfaces, p.x, zs, flags, axes_of(p), options_for(p.surfaces));
+      const int n_processes = 3;
+      std::vector<Output> outputs(n_processes);
+      std::vector<mortar::InterfaceStatistics> statistics(n_processes);
+      ContactGeometry shared;
+      for (int rank = n_processes - 1; rank >= 0; --rank) {
+        ContactGeometryOptions o = options_for(p.surfaces);
+        o.share.faces = {n_faces * rank / n_processes, n_faces * (rank + 1) / n_processes};
+        int calls = 0;
+        o.share.exchange = [&](const std::optional<std::string>& failure, Output& out,
+                               mortar::InterfaceStatistics& st) -> std::optional<std::string> {
+          ++calls;
+          EXPECT_FALSE(failure.has_value());
+          outputs[rank] = out;
+          statistics[rank] = st;
+          if (rank > 0) return std::nullopt;  // a later rank: kept for rank 0's exchange
+          Output all;
+          mortar::InterfaceStatistics sum;
+          for (int r = 0; r < n_processes; ++r) {
+            const Output& q = outputs[r];
+            all.td.insert(all.td.end(), q.td.begin(), q.td.end());
+            all.tm.insert(all.tm.end(), q.tm.begin(), q.tm.end());
+            all.K_c.insert(all.K_c.end(), q.K_c.begin(), q.K_c.end());
+            all.gap.insert(all.gap.end(), q.gap.begin(), q.gap.end());
+            all.dgap.insert(all.dgap.end(), q.dgap.begin(), q.dgap.end());
+            all.linearized_faces += q.linearized_faces;
+            all.projection_failures += q.projection_failures;
+            sum.candidates += statistics[r].candidates;
+            sum.overlapping += statistics[r].overlapping;
+            sum.projection_failures += statistics[r].projection_failures;
+            sum.degenerate += statistics[r].degenerate;
+          }
+          out = std::move(all);
+          st = sum;
+          return std::nullopt;
+        };
+        shared = evaluate_contact(p.surfaces, p.x, zs, flags, axes_of(p), o);
+        EXPECT_EQ(calls, 1);
+        // Each process searched and integrated its own faces only.
+        EXPECT_GT(statistics[rank].candidates, 0);
+        EXPECT_LT(statistics[rank].candidates, one.statistics.candidates);
+      }
+      if (linearized) {
+        ASSERT_GT(one.K_c.size(), 0u);
+        EXPECT_LT(outputs[1].K_c.size(), one.K_c.size());
+      }
+      SCOPED_TRACE(::testing::Message() << fem::name(slave) << ", linearised " << linearized);
+      expect_same_geometry(one, shared);
     }
   }
+}
+
+// A failure agreed on by the exchange (another process's face loop failed) makes every process
+// throw it, and the exchange is told of a local failure instead of receiving outputs.
+TEST(ContactGeometryShare, AFailureAgreedOnByTheExchangeIsThrown) {
+  const Patch p =
+      make_patch(CellType::quad4, CellType::quad4, 4, 5, 0.02, 0.01, mortar::MultiplierKind::dual);
+  const Index ns = p.surfaces.n_slave();
+  ContactGeometryOptions o = options_for(p.surfaces);
+  o.share.faces = {0, 8};
+  bool told_of_failure = true;
+  o.share.exchange = [&](const std::optional<std::string>& failure, ContactWorkspace::ThreadOutput&,
+                         mortar::InterfaceStatistics&) -> std::optional<std::string> {
+    told_of_failure = failure.has_value();
+    return std::string("process 1: contact evaluation failed at slave face 12");
+  };
+  try {
+    evaluate_contact(p.surfaces, p.x, std::vector<Vec3>(ns, Vec3::Zero()), std::vector<char>(ns, 0),
+                     axes_of(p), o);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(), "process 1: contact evaluation failed at slave face 12");
+  }
+  EXPECT_FALSE(told_of_failure);
 }
 
 }  // namespace

@@ -283,8 +283,16 @@ void evaluate_contact(const ContactSurfaces& surfaces, std::span<const double> c
   point_options.opposing_only = true;
   point_options.opposing_limit = 0.3;
   mortar::InterfacePoints& points = workspace.points;
-  mortar::integrate_interface(surfaces.slave_faces, surfaces.master_faces, coordinates,
-                              point_options, points, linearized_face);
+  // Several processes: only this process's slave faces (options.share).
+  const mortar::FaceRange share = options.share.faces;
+  std::optional<std::string> failure;
+  try {
+    mortar::integrate_interface(surfaces.slave_faces, surfaces.master_faces, coordinates,
+                                point_options, points, linearized_face, share);
+  } catch (const Error& e) {
+    if (!options.share.exchange) throw;
+    failure = e.what();
+  }
   g.statistics = points.statistics;
 
   mortar::FaceMatricesOptions face_options;
@@ -296,7 +304,9 @@ void evaluate_contact(const ContactSurfaces& surfaces, std::span<const double> c
       surfaces.formulation == Formulation::point_line_surface
           ? across_ridge_pairs(surfaces, coordinates, options.points.search.gap)
           : std::vector<std::pair<Index, Index>>{};
-  const Index n_faces = surface_part ? static_cast<Index>(surfaces.slave_faces.size()) : 0;
+  const std::size_t all_faces = surface_part ? surfaces.slave_faces.size() : 0;
+  const Index first_face = share.first(all_faces), end_face = share.last(all_faces);
+  const Index n_faces = failure ? 0 : end_face - first_face;
   const int n_points_max = mortar::max_points(options.points.segment);
   // Per slave face type, T^-T (identity unless the dual basis is transformed).
   const auto transformation = [&](fem::CellType t) {
@@ -327,7 +337,7 @@ void evaluate_contact(const ContactSurfaces& surfaces, std::span<const double> c
     Index faces_seen = 0;
     bool reserved = false;
 #pragma omp for schedule(static)
-    for (Index f = 0; f < n_faces; ++f) {
+    for (Index f = first_face; f < first_face + n_faces; ++f) {
       if (!reserved && !out.K_c.empty()) {
         const auto estimate = [&](std::size_t size) {
           const double per_face = static_cast<double>(size) / static_cast<double>(faces_seen);
@@ -505,7 +515,7 @@ void evaluate_contact(const ContactSurfaces& surfaces, std::span<const double> c
 
         // Values.
         for (int j = 0; j < n; ++j) {
-          out.gap.emplace_back(row[j], fm.gap(j));
+          out.gap.push_back({row[j], fm.gap(j)});
           for (int k = 0; k < n; ++k)
             if (fm.D(j, k) != 0.0) out.td.emplace_back(row[j], local[k], fm.D(j, k));
           for (std::size_t p = 0; p < pairs.size(); ++p) {
@@ -633,43 +643,58 @@ void evaluate_contact(const ContactSurfaces& surfaces, std::span<const double> c
       }
     }
   }
-  error.rethrow();
-  // Merge in thread order (= face order), into the first thread's buffers.
-  std::vector<Triplet>& td = outputs[0].td;
-  std::vector<Triplet>& tm = outputs[0].tm;
-  {
-    std::size_t n_td = 0, n_tm = 0, n_kc = 0;
+  // Merge in thread order (= face order) into the first thread's output; with several processes
+  // their outputs are then exchanged (options.share), which every process must take part in, also
+  // when its own face loop failed.
+  FaceLoopOutput& merged = outputs[0];
+  if (!failure && !error.message.empty()) {
+    if (!options.share.exchange) error.rethrow();
+    failure = error.message;
+  }
+  if (!failure) {
+    std::size_t n_td = 0, n_tm = 0, n_kc = 0, n_gap = 0, n_dgap = 0;
     for (const FaceLoopOutput& o : outputs) {
       n_td += o.td.size();
       n_tm += o.tm.size();
       n_kc += o.K_c.size();
+      n_gap += o.gap.size();
+      n_dgap += o.dgap.size();
     }
-    // The first thread's stiffness buffer goes back to g (no copy; one thread: no copy at all).
-    std::swap(g.K_c, outputs[0].K_c);
-    td.reserve(n_td);
-    tm.reserve(n_tm);
-    g.K_c.reserve(n_kc);
+    merged.td.reserve(n_td);
+    merged.tm.reserve(n_tm);
+    merged.K_c.reserve(n_kc);
+    merged.gap.reserve(n_gap);
+    merged.dgap.reserve(n_dgap);
+    for (std::size_t t = 1; t < outputs.size(); ++t) {
+      FaceLoopOutput& o = outputs[t];
+      merged.td.insert(merged.td.end(), o.td.begin(), o.td.end());
+      merged.tm.insert(merged.tm.end(), o.tm.begin(), o.tm.end());
+      merged.K_c.insert(merged.K_c.end(), o.K_c.begin(), o.K_c.end());
+      merged.gap.insert(merged.gap.end(), o.gap.begin(), o.gap.end());
+      merged.dgap.insert(merged.dgap.end(), o.dgap.begin(), o.dgap.end());
+      merged.linearized_faces += o.linearized_faces;
+      merged.projection_failures += o.projection_failures;
+      o.clear();
+    }
+  }
+  if (options.share.exchange) failure = options.share.exchange(failure, merged, g.statistics);
+  if (failure) throw Error(*failure);
+  std::vector<Triplet>& td = merged.td;
+  std::vector<Triplet>& tm = merged.tm;
+  {
+    // The merged stiffness buffer goes back to g (no copy).
+    std::swap(g.K_c, merged.K_c);
+    g.linearized_faces += merged.linearized_faces;
+    g.statistics.projection_failures += merged.projection_failures;
+    for (const FaceLoopOutput::GapShare& e : merged.gap) g.gap[e.row] += e.value;
     std::vector<std::size_t> row_entries(static_cast<std::size_t>(ns), 0);
-    for (const FaceLoopOutput& o : outputs)
-      for (const FaceLoopOutput::GapEntry& e : o.dgap) ++row_entries[e.row];
+    for (const FaceLoopOutput::GapEntry& e : merged.dgap) ++row_entries[e.row];
     for (Index j = 0; j < ns; ++j)
       if (row_entries[j] > 0) {
         g.dgap[j].dof.reserve(row_entries[j]);
         g.dgap[j].value.reserve(row_entries[j]);
       }
-    for (std::size_t t = 0; t < outputs.size(); ++t) {
-      FaceLoopOutput& o = outputs[t];
-      g.linearized_faces += o.linearized_faces;
-      g.statistics.projection_failures += o.projection_failures;
-      for (const auto& [j, v] : o.gap) g.gap[j] += v;
-      if (t > 0) {
-        td.insert(td.end(), o.td.begin(), o.td.end());
-        tm.insert(tm.end(), o.tm.begin(), o.tm.end());
-        g.K_c.insert(g.K_c.end(), o.K_c.begin(), o.K_c.end());
-      }
-      for (const FaceLoopOutput::GapEntry& e : o.dgap) g.dgap[e.row].add(e.dof, e.value);
-      if (t > 0) o.clear();
-    }
+    for (const FaceLoopOutput::GapEntry& e : merged.dgap) g.dgap[e.row].add(e.dof, e.value);
   }
   // Line and point rows.
   std::vector<Triplet>& tf = workspace.tf;

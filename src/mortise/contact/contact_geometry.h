@@ -7,7 +7,10 @@
 // asked for, also the linearisation: the derivative rows of the weighted gaps (through the
 // projections, clip vertices, cell Jacobians, consistent dual coefficients and the normals) and
 // the contact stiffness K_c = d(D^N^T z - M^T z)/du at fixed multipliers z, all in global dofs.
+#include <functional>
+#include <optional>
 #include <span>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -102,11 +105,6 @@ ContactSurfaces make_contact_surfaces(std::vector<mortar::FaceNodes> slave_faces
 std::vector<double> tributary_areas(const ContactSurfaces& surfaces,
                                     std::span<const double> coordinates);
 
-struct ContactGeometryOptions {
-  mortar::InterfacePointsOptions points;  ///< search (radius as `search.gap`), segment rule
-  double sliver_fraction = 1e-6;
-};
-
 /// One evaluation. Per local slave node j: D (dual: D_jj; standard: the row sum), weighted gap,
 /// unit normal and tangent frame. D (standard multipliers: all entries) and M as local sparse
 /// matrices. Derivative rows only for the slave nodes flagged in `linearize`.
@@ -147,8 +145,12 @@ struct ContactWorkspace {
       Index dof;
       double value;
     };
+    struct GapShare {
+      Index row;  ///< local slave node
+      double value;
+    };
     std::vector<Triplet> td, tm, K_c;
-    std::vector<std::pair<Index, double>> gap;  ///< (local slave node, weighted gap share)
+    std::vector<GapShare> gap;  ///< the faces' shares of the weighted gaps
     std::vector<GapEntry> dgap;
     Index linearized_faces = 0;
     Index projection_failures = 0;  ///< pairs of linearised faces
@@ -158,6 +160,33 @@ struct ContactWorkspace {
   mortar::InterfacePoints points;
   std::vector<char> linearized_face;  ///< per slave face
   std::vector<Triplet> tf;
+};
+
+/// How several processes evaluate one interface together (ContactInterface::share_evaluation):
+/// each integrates a contiguous range of the slave faces (search against every master face: the
+/// mesh is whole on every process), and `exchange` replaces each process's face-loop output by
+/// every process's, in rank order, so that all processes merge the same outputs into the same
+/// geometry (and decide the same active set). The ranges are consecutive in rank order, so the
+/// merged outputs are those of one process's face loop, in face order: the geometry is the one
+/// process's, bit for bit.
+struct FaceShare {
+  mortar::FaceRange faces;  ///< this process's slave faces
+  /// Collective (every process calls it once per evaluation, with its own failure if its face
+  /// loop failed). Returns the lowest-ranked process's failure if any process has one (`output`
+  /// is then left alone); otherwise replaces `output` by every process's (the buffers
+  /// concatenated, the counts summed) and sums `statistics` (the counts of this process's faces)
+  /// over the processes.
+  std::function<std::optional<std::string>(const std::optional<std::string>& failure,
+                                           ContactWorkspace::ThreadOutput& output,
+                                           mortar::InterfaceStatistics& statistics)>
+      exchange;
+};
+
+struct ContactGeometryOptions {
+  mortar::InterfacePointsOptions points;  ///< search (radius as `search.gap`), segment rule
+  double sliver_fraction = 1e-6;
+  /// Several processes: this process's share of the face loop (no exchange: one process).
+  FaceShare share;
 };
 
 /// Evaluates the interface at `coordinates` (3 per mesh node, current configuration). `z`: the

@@ -155,6 +155,9 @@ class ContactInterface {
   /// Slave nodes per MultiplierClass (index 1 surface, 2 line, 3 point).
   std::array<Index, 4> class_counts() const;
 
+  /// Several processes evaluate the interface together from now on (FaceShare): evaluate() is
+  /// then collective, and its results are the same on every process.
+  void share_evaluation(FaceShare share) { options_.share = std::move(share); }
   /// Evaluates the geometry at displacements u (3 per mesh node) and decides the active set.
   /// `z_unknowns`: the current multipliers when they are unknowns (saddle point), else empty.
   void evaluate(std::span<const double> u, std::span<const double> z_unknowns);

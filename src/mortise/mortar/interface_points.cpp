@@ -56,12 +56,13 @@ InterfacePoints integrate_interface(std::span<const FaceNodes> slave_faces,
 void integrate_interface(std::span<const FaceNodes> slave_faces,
                          std::span<const FaceNodes> master_faces,
                          std::span<const double> coordinates, const InterfacePointsOptions& options,
-                         InterfacePoints& out, std::span<const char> overlap_only) {
+                         InterfacePoints& out, std::span<const char> overlap_only,
+                         FaceRange slaves) {
   out.storage.clear();
   out.pairs.clear();
   out.statistics = {};
   const std::vector<CandidatePair> candidates =
-      find_candidate_pairs(slave_faces, master_faces, coordinates, options.search);
+      find_candidate_pairs(slave_faces, master_faces, coordinates, options.search, slaves);
   out.statistics.candidates = static_cast<Index>(candidates.size());
   std::vector<MortarPoint<double>> buffer(max_points(options.segment));
   struct Range {

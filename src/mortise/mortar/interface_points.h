@@ -63,11 +63,13 @@ InterfacePoints integrate_interface(std::span<const FaceNodes> slave_faces,
 /// the same interface repeatedly). `overlap_only` (empty, or one flag per slave face): for a
 /// flagged face only which pairs overlap is needed (the caller integrates them itself): its
 /// pairs are listed without points, every pair with an integration cell (count_cells; no
-/// projections, so projection failures are not counted for them).
+/// projections, so projection failures are not counted for them). `slaves`: only these slave
+/// faces are searched and integrated (the others have no pairs; the statistics count these).
 void integrate_interface(std::span<const FaceNodes> slave_faces,
                          std::span<const FaceNodes> master_faces,
                          std::span<const double> coordinates, const InterfacePointsOptions& options,
-                         InterfacePoints& out, std::span<const char> overlap_only = {});
+                         InterfacePoints& out, std::span<const char> overlap_only = {},
+                         FaceRange slaves = {});
 
 /// The cell-rule degree that integrates D and M exactly on flat faces with affine
 /// parametrisation: deg(Phi) + max(deg N_slave, deg N_master), at least 5 (tri3/quad4 5, quad8 6,

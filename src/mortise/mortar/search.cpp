@@ -48,7 +48,7 @@ Box3 enlarged_box(const Box3& box, const SearchOptions& options) {
 std::vector<CandidatePair> find_candidate_pairs(std::span<const FaceNodes> slave_faces,
                                                 std::span<const FaceNodes> master_faces,
                                                 std::span<const double> coordinates,
-                                                const SearchOptions& options) {
+                                                const SearchOptions& options, FaceRange slaves) {
   std::vector<Value> values;
   values.reserve(master_faces.size());
   for (std::size_t m = 0; m < master_faces.size(); ++m)
@@ -56,15 +56,16 @@ std::vector<CandidatePair> find_candidate_pairs(std::span<const FaceNodes> slave
                         static_cast<Index>(m));
   const bgi::rtree<Value, bgi::quadratic<16>> tree(values.begin(), values.end());  // packed
   std::vector<CandidatePair> pairs;
-  pairs.reserve(slave_faces.size() * 8);
+  const Index first = slaves.first(slave_faces.size()), last = slaves.last(slave_faces.size());
+  pairs.reserve(static_cast<std::size_t>(last - first) * 8);
   std::vector<Value> hits;
-  for (std::size_t s = 0; s < slave_faces.size(); ++s) {
+  for (Index s = first; s < last; ++s) {
     hits.clear();
     tree.query(bgi::intersects(to_box(face_box(slave_faces[s], coordinates))),
                std::back_inserter(hits));
     std::sort(hits.begin(), hits.end(),
               [](const Value& a, const Value& b) { return a.second < b.second; });
-    for (const Value& h : hits) pairs.push_back({static_cast<Index>(s), h.second});
+    for (const Value& h : hits) pairs.push_back({s, h.second});
   }
   return pairs;
 }

@@ -1,6 +1,8 @@
 #pragma once
 // Candidate (slave face, master face) pairs for mortar integration: an R-tree over the master
 // faces' bounding boxes (enlarged), queried with every slave face's box. Never all pairs.
+#include <algorithm>
+#include <limits>
 #include <span>
 #include <vector>
 
@@ -14,6 +16,19 @@ struct SearchOptions {
   /// + gap (length units; e.g. the largest expected normal gap in contact).
   double relative_enlargement = 0.1;
   double gap = 0.0;
+};
+
+/// Slave faces [begin, end) of a face list (clamped to it): the share of one process when several
+/// evaluate an interface together; all faces by default.
+struct FaceRange {
+  Index begin = 0;
+  Index end = std::numeric_limits<Index>::max();
+  Index first(std::size_t n_faces) const {
+    return std::clamp<Index>(begin, 0, static_cast<Index>(n_faces));
+  }
+  Index last(std::size_t n_faces) const {
+    return std::clamp<Index>(end, first(n_faces), static_cast<Index>(n_faces));
+  }
 };
 
 struct CandidatePair {
@@ -33,11 +48,13 @@ Box3 face_box(const FaceNodes& face, std::span<const double> coordinates);
 /// Master box enlarged as described in SearchOptions.
 Box3 enlarged_box(const Box3& box, const SearchOptions& options);
 
-/// All pairs whose slave box intersects the enlarged master box, sorted by (slave, master).
-/// `coordinates`: 3 per node (current configuration for contact).
+/// All pairs whose slave box intersects the enlarged master box, sorted by (slave, master), for
+/// the slave faces in `slaves` (indices stay those of the whole list). `coordinates`: 3 per node
+/// (current configuration for contact).
 std::vector<CandidatePair> find_candidate_pairs(std::span<const FaceNodes> slave_faces,
                                                 std::span<const FaceNodes> master_faces,
                                                 std::span<const double> coordinates,
-                                                const SearchOptions& options = {});
+                                                const SearchOptions& options = {},
+                                                FaceRange slaves = {});
 
 }  // namespace mortise::mortar

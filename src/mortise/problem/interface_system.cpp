@@ -1,7 +1,10 @@
 #include "mortise/problem/interface_system.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <optional>
+#include <string>
 
 #include "mortise/base/error.h"
 #include "mortise/base/log.h"
@@ -631,6 +634,44 @@ solver::RowOwnership InterfaceSystem::distribute(std::span<const int> node_owner
   for (std::size_t d = 0; d < owned_rows_.size(); ++d) owned_rows_[d] = ownership.owner[d] == rank;
   solid_.distribute(std::move(owned), complete);
   return ownership;
+}
+
+void InterfaceSystem::share_contact_evaluation(int rank, int count) {
+  MORTISE_CHECK(count >= 1 && rank >= 0 && rank < count,
+                "internal error: process {} of {} shares the contact evaluation", rank, count);
+  using Output = contact::ContactWorkspace::ThreadOutput;
+  const auto exchange = [](const std::optional<std::string>& failure, Output& out,
+                           mortar::InterfaceStatistics& statistics) -> std::optional<std::string> {
+    if (std::optional<std::string> agreed = solver::first_error(failure)) return agreed;
+    solver::gather_to_all(out.td);
+    solver::gather_to_all(out.tm);
+    solver::gather_to_all(out.K_c);
+    solver::gather_to_all(out.gap);
+    solver::gather_to_all(out.dgap);
+    // Counts below 2^53 are summed exactly as doubles.
+    std::array<double, 6> counts{static_cast<double>(out.linearized_faces),
+                                 static_cast<double>(out.projection_failures),
+                                 static_cast<double>(statistics.candidates),
+                                 static_cast<double>(statistics.overlapping),
+                                 static_cast<double>(statistics.projection_failures),
+                                 static_cast<double>(statistics.degenerate)};
+    solver::sum_over_processes(counts);
+    out.linearized_faces = static_cast<Index>(counts[0]);
+    out.projection_failures = static_cast<Index>(counts[1]);
+    statistics.candidates = static_cast<Index>(counts[2]);
+    statistics.overlapping = static_cast<Index>(counts[3]);
+    statistics.projection_failures = static_cast<Index>(counts[4]);
+    statistics.degenerate = static_cast<Index>(counts[5]);
+    return std::nullopt;
+  };
+  for (const auto& c : contacts_) {
+    const long long n = static_cast<long long>(c->surfaces().slave_faces.size());
+    contact::FaceShare share;
+    share.faces = {static_cast<Index>(n * rank / count),
+                   static_cast<Index>(n * (rank + 1) / count)};
+    share.exchange = exchange;
+    c->share_evaluation(std::move(share));
+  }
 }
 
 void InterfaceSystem::multiply(const fem::SparseMatrix& K, const fem::Vector& v,

@@ -76,6 +76,12 @@ class InterfaceSystem final : public solver::NonlinearProblem {
   ///    process's rows of the condensed system and of the saddle-point blocks are complete.
   /// Returns the owner of every unknown for the linear solver.
   solver::RowOwnership distribute(std::span<const int> node_owner, int rank);
+  /// Several processes (any linear solver): the contact interfaces are evaluated together from
+  /// now on, process `rank` of `count` integrating the `rank`-th of `count` consecutive ranges of
+  /// each interface's slave faces (contact::FaceShare); the face-loop outputs are exchanged, so
+  /// that every process holds the same, whole interface state (and active set) as one process
+  /// would, bit for bit. Collective from then on: every assembly.
+  void share_contact_evaluation(int rank, int count);
   /// Distributed: w = K v from this process's complete rows, summed over the processes.
   void multiply(const fem::SparseMatrix& K, const fem::Vector& v, fem::Vector& w) const override;
   /// Displacements of all mesh nodes (3 per node) from the solver's state.

@@ -682,6 +682,7 @@ RunResult run_logged(const input::ProblemConfig& config, const RunOptions& optio
       row_ownership = tied.distribute(partition->node_owner, rank);
       distributed_assembly = true;
     }
+    tied.share_contact_evaluation(rank, n_processes);
   }
   log::info("mortise: {} | {} nodes, {} cells, {} dofs, {} blocks, {} thread(s){}",
             config.title.empty() ? config.source.filename().string() : config.title, mesh.n_nodes(),
@@ -706,14 +707,22 @@ RunResult run_logged(const input::ProblemConfig& config, const RunOptions& optio
                            ? "distributed"
                            : "replicated"}};
   if (partition) parallel_json["cells_per_process"] = partition->cell_counts();
-  // The interfaces' set-up (mortar integration of the ties) and the contact evaluation (search,
-  // integration, linearisation, active set) run whole on every process, identically.
+  // The contact evaluation's search, integration and linearisation are shared (each process its
+  // range of the slave faces, the outputs exchanged); the ties' set-up (their mortar integration,
+  // once) and what follows the contact face loop (active set, condensation) run whole on every
+  // process, identically.
   if (n_processes > 1 && !tied.interface_names().empty()) {
-    parallel_json["interfaces"] = "replicated";
-    if (distributed_assembly && !tied.contact_interfaces().empty())
+    nlohmann::json interfaces = nlohmann::json::object();
+    if (!tied.tying_interfaces().empty()) interfaces["tying_setup"] = "replicated";
+    if (!tied.contact_interfaces().empty()) {
+      interfaces["contact_integration"] = "distributed";
+      interfaces["contact_active_set"] = "replicated";
       log::detail(
-          "contact interfaces are evaluated whole on every process; each process then completes "
-          "its rows of the condensed system");
+          "contact interfaces: each process searches and integrates 1/{} of the slave faces; the "
+          "results are exchanged and the active set decided by every process alike",
+          n_processes);
+    }
+    parallel_json["interfaces"] = interfaces;
   }
   const solver::BlasInfo blas = solver::blas_info();
   log::info("linear algebra: {} ({})", blas.name, blas.path);

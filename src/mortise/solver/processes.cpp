@@ -132,6 +132,44 @@ void sum_over_processes(std::span<double> values) {
 #endif
 }
 
+std::vector<std::byte> gather_to_all(const void* local, std::size_t n_elements,
+                                     std::size_t element_size) {
+  const std::byte* bytes = static_cast<const std::byte*>(local);
+  if (count <= 1) return std::vector<std::byte>(bytes, bytes + n_elements * element_size);
+#if MORTISE_HAVE_PETSC
+  // Counted in elements (an MPI type of element_size bytes), so that a process's share may
+  // exceed 2^31 bytes.
+  MORTISE_CHECK(n_elements <= static_cast<std::size_t>(INT32_MAX) &&
+                    element_size <= static_cast<std::size_t>(INT32_MAX),
+                "internal error: {} elements of {} bytes are too many to gather", n_elements,
+                element_size);
+  const int n = count;
+  const int mine = static_cast<int>(n_elements);
+  std::vector<int> counts(static_cast<std::size_t>(n)), offsets(static_cast<std::size_t>(n), 0);
+  petsc::check(MPI_Allgather(&mine, 1, MPI_INT, counts.data(), 1, MPI_INT, PETSC_COMM_WORLD),
+               "MPI_Allgather");
+  long long total = 0;
+  for (int p = 0; p < n; ++p) {
+    MORTISE_CHECK(total <= INT32_MAX, "internal error: too many elements to gather ({})", total);
+    offsets[static_cast<std::size_t>(p)] = static_cast<int>(total);
+    total += counts[static_cast<std::size_t>(p)];
+  }
+  MORTISE_CHECK(total <= INT32_MAX, "internal error: too many elements to gather ({})", total);
+  std::vector<std::byte> all(static_cast<std::size_t>(total) * element_size);
+  MPI_Datatype element;
+  petsc::check(MPI_Type_contiguous(static_cast<int>(element_size), MPI_BYTE, &element),
+               "MPI_Type_contiguous");
+  petsc::check(MPI_Type_commit(&element), "MPI_Type_commit");
+  const int code = MPI_Allgatherv(local, mine, element, all.data(), counts.data(), offsets.data(),
+                                  element, PETSC_COMM_WORLD);
+  MPI_Type_free(&element);
+  petsc::check(code, "MPI_Allgatherv");
+  return all;
+#else
+  return std::vector<std::byte>(bytes, bytes + n_elements * element_size);
+#endif
+}
+
 std::optional<std::string> first_error(const std::optional<std::string>& local) {
   if (count <= 1) return local;
 #if MORTISE_HAVE_PETSC

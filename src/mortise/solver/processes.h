@@ -19,9 +19,12 @@
 //
 // On one process (with or without mpirun) nothing of MPI is started before a PETSc solver is
 // first used.
+#include <cstddef>
+#include <cstring>
 #include <optional>
 #include <span>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace mortise::solver {
@@ -48,6 +51,20 @@ void broadcast(std::vector<int>& values);
 /// Replaces `values` on every process by their sum over the processes (same size on all).
 /// Collective.
 void sum_over_processes(std::span<double> values);
+/// Every process's `local` (`n_elements` of `element_size` bytes), concatenated
+/// in rank order, on every process. Collective.
+std::vector<std::byte> gather_to_all(const void* local, std::size_t n_elements,
+                                     std::size_t element_size);
+/// Replaces `values` on every process by the concatenation of every process's `values` in rank
+/// order (sizes may differ). Collective.
+template <class T>
+void gather_to_all(std::vector<T>& values) {
+  static_assert(std::is_trivially_copyable_v<T>, "gather_to_all sends the elements' bytes");
+  if (process_count() <= 1) return;
+  const std::vector<std::byte> all = gather_to_all(values.data(), values.size(), sizeof(T));
+  values.resize(all.size() / sizeof(T));
+  if (!all.empty()) std::memcpy(values.data(), all.data(), all.size());
+}
 /// The message of the lowest-ranked process that has one (nullopt when none has): a failure
 /// seen by some processes becomes the same failure on all. Collective.
 std::optional<std::string> first_error(const std::optional<std::string>& local);
