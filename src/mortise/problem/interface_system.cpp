@@ -744,10 +744,6 @@ std::vector<double> InterfaceSystem::multiplier_field(
   return field;
 }
 
-InterfaceSystem::PatternSnapshot InterfaceSystem::contact_pattern() const {
-  return contact_pattern_;
-}
-
 void InterfaceSystem::restore_contact_pattern(const PatternSnapshot& p) {
   if (p.rows == 0) return;
   const auto inconsistent = [] { fail("restart: the stored tangent pattern is inconsistent"); };

@@ -103,7 +103,7 @@ class InterfaceSystem final : public solver::NonlinearProblem {
   /// decides the linear solver's ordering; restoring it makes a restarted run factorise the same
   /// matrices as the uninterrupted run, to the bit. Empty without contact.
   using PatternSnapshot = fem::Pattern;
-  PatternSnapshot contact_pattern() const;
+  const PatternSnapshot& contact_pattern() const { return contact_pattern_; }
   void restore_contact_pattern(const PatternSnapshot& pattern);
 
   /// Where assemble() spends its time, summed over every call so far (seconds).

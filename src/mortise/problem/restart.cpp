@@ -32,23 +32,45 @@ const char* type_name() {
     return "u8";
 }
 
-/// The binary arrays of a restart file: appended one after the other, listed in the header.
+/// The binary arrays of a restart file, one after the other, listed in the header. The arrays
+/// are viewed where they are (add() keeps no copy: they must outlive the Payload), and owned only
+/// when converted (add_owned()).
 class Payload {
  public:
   template <typename T>
   void add(nlohmann::json& list, const std::string& name, const std::vector<T>& values) {
+    list.push_back(
+        {{"name", name}, {"type", type_name<T>()}, {"count", values.size()}, {"offset", size_}});
     const std::size_t bytes = values.size() * sizeof(T);
-    list.push_back({{"name", name},
-                    {"type", type_name<T>()},
-                    {"count", values.size()},
-                    {"offset", data_.size()}});
-    const auto* p = reinterpret_cast<const char*>(values.data());
-    data_.insert(data_.end(), p, p + bytes);
+    parts_.push_back({reinterpret_cast<const char*>(values.data()), bytes});
+    size_ += bytes;
   }
-  const std::vector<char>& data() const { return data_; }
+  template <typename T>
+  void add_owned(nlohmann::json& list, const std::string& name, const std::vector<T>& values) {
+    add(list, name, values);
+    // A copy of the bytes, viewed instead (moving a vector keeps its buffer where it is).
+    const char* p = parts_.back().data;
+    owned_.emplace_back(p, p + parts_.back().bytes);
+    parts_.back().data = owned_.back().data();
+  }
+  std::size_t size() const { return size_; }
+  std::uint64_t hash() const {
+    std::uint64_t h = fnv1a(nullptr, 0);
+    for (const Part& p : parts_) h = fnv1a(p.data, p.bytes, h);
+    return h;
+  }
+  void write(std::ostream& out) const {
+    for (const Part& p : parts_) out.write(p.data, static_cast<std::streamsize>(p.bytes));
+  }
 
  private:
-  std::vector<char> data_;
+  struct Part {
+    const char* data;
+    std::size_t bytes;
+  };
+  std::vector<Part> parts_;
+  std::vector<std::vector<char>> owned_;
+  std::size_t size_ = 0;
 };
 
 std::vector<double> flatten(const std::vector<Vec3>& v) {
@@ -129,7 +151,8 @@ MeshFingerprint fingerprint(const mesh::Mesh& mesh) {
   return f;
 }
 
-void write_restart(const std::filesystem::path& path, const RestartPoint& p) {
+void write_restart(const std::filesystem::path& path, const RestartPoint& p,
+                   const InterfaceSystem::PatternSnapshot& pattern) {
   nlohmann::json arrays = nlohmann::json::array();
   Payload payload;
   payload.add(arrays, "state", p.state);
@@ -139,15 +162,16 @@ void write_restart(const std::filesystem::path& path, const RestartPoint& p) {
     contacts.push_back({{"name", c.name},
                         {"slave_nodes", c.snapshot.active.size()},
                         {"evaluated", c.snapshot.evaluated}});
-    payload.add(arrays, "contact." + c.name + ".z", flatten(c.snapshot.z));
-    payload.add(arrays, "contact." + c.name + ".axes", flatten(c.snapshot.axes));
-    std::vector<unsigned char> active(c.snapshot.active.begin(), c.snapshot.active.end());
-    payload.add(arrays, "contact." + c.name + ".active", active);
+    payload.add_owned(arrays, "contact." + c.name + ".z", flatten(c.snapshot.z));
+    payload.add_owned(arrays, "contact." + c.name + ".axes", flatten(c.snapshot.axes));
+    payload.add_owned(
+        arrays, "contact." + c.name + ".active",
+        std::vector<unsigned char>(c.snapshot.active.begin(), c.snapshot.active.end()));
   }
-  payload.add(arrays, "pattern.outer", p.pattern.outer);
-  payload.add(arrays, "pattern.inner", p.pattern.inner);
-  payload.add(arrays, "input_text",
-              std::vector<unsigned char>(p.input_text.begin(), p.input_text.end()));
+  payload.add(arrays, "pattern.outer", pattern.outer);
+  payload.add(arrays, "pattern.inner", pattern.inner);
+  payload.add_owned(arrays, "input_text",
+                    std::vector<unsigned char>(p.input_text.begin(), p.input_text.end()));
   const nlohmann::json header = {
       {"format", format_version},
       {"mortise_version", MORTISE_VERSION},
@@ -167,10 +191,10 @@ void write_restart(const std::filesystem::path& path, const RestartPoint& p) {
         {"coordinates_hash", hex(p.mesh.coordinates)},
         {"connectivity_hash", hex(p.mesh.connectivity)}}},
       {"contacts", contacts},
-      {"pattern", {{"rows", p.pattern.rows}, {"cols", p.pattern.cols}}},
+      {"pattern", {{"rows", pattern.rows}, {"cols", pattern.cols}}},
       {"arrays", arrays},
-      {"payload_bytes", payload.data().size()},
-      {"payload_hash", hex(fnv1a(payload.data().data(), payload.data().size()))}};
+      {"payload_bytes", payload.size()},
+      {"payload_hash", hex(payload.hash())}};
   // Doubles in the header (time, increment) are printed to round-trip exactly; the arrays are
   // binary.
   const std::string text = header.dump(1);
@@ -186,7 +210,7 @@ void write_restart(const std::filesystem::path& path, const RestartPoint& p) {
     out.write(magic.data(), static_cast<std::streamsize>(magic.size()));
     out.write(reinterpret_cast<const char*>(length_bytes), 8);
     out.write(text.data(), static_cast<std::streamsize>(text.size()));
-    out.write(payload.data().data(), static_cast<std::streamsize>(payload.data().size()));
+    payload.write(out);
     out.flush();
     if (!out) {
       out.close();

@@ -61,11 +61,14 @@ struct RestartPoint {
     contact::ContactInterface::Snapshot snapshot;
   };
   std::vector<Contact> contacts;
-  InterfaceSystem::PatternSnapshot pattern;  ///< the contact tangent's pattern union
+  InterfaceSystem::PatternSnapshot pattern;  ///< the contact tangent's pattern union (read)
 };
 
-/// Writes the restart file atomically (temporary + rename); throws OutputError.
-void write_restart(const std::filesystem::path& path, const RestartPoint& point);
+/// Writes the restart file atomically (temporary + rename) with `pattern` as the contact
+/// tangent's pattern (point.pattern is not read: the system's own is written, not a copy). The
+/// arrays are written from where they are, with no payload buffer. Throws OutputError.
+void write_restart(const std::filesystem::path& path, const RestartPoint& point,
+                   const InterfaceSystem::PatternSnapshot& pattern);
 
 /// Reads a restart file; throws mortise::Error naming the file when it is missing, damaged or
 /// of another format version.

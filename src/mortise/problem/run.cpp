@@ -946,9 +946,8 @@ RunResult run_logged(const input::ProblemConfig& config, const RunOptions& optio
       point.state.assign(solver_state.data(), solver_state.data() + solver_state.size());
       for (const auto& ci : tied.contact_interfaces())
         point.contacts.push_back({ci->name(), ci->snapshot()});
-      point.pattern = tied.contact_pattern();
       writing([&] {
-        if (solver::process_rank() == 0) write_restart(restart_path, point);
+        if (solver::process_rank() == 0) write_restart(restart_path, point, tied.contact_pattern());
       });
       step_output = output_timer.seconds();
       timings.output += step_output;
