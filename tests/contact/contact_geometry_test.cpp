@@ -254,10 +254,11 @@ TEST(ContactGeometryThreads, IdenticalForAnyThreadCount) {
   }
 }
 
-// Three processes, played one after the other: each integrates its range of the slave faces and
-// hands its face-loop output to the exchange; the exchange of the last play concatenates them in
-// rank order. The merged geometry is the one process's bit for bit (the ranges are consecutive),
-// on linear and quadratic faces, and in both passes (values only; linearised with K_c).
+// Three processes, played one after the other, each integrating its range of the slave faces.
+// The first round collects each process's face-loop output (its exchange then reports a failure,
+// which is thrown); in the second every process's exchange returns the outputs concatenated in
+// rank order, and every process's geometry is the one process's bit for bit (the ranges are
+// consecutive), on linear and quadratic faces, in both passes (values only; linearised with K_c).
 TEST(ContactGeometryShare, ProcessesSharingTheFaceLoopGiveTheOneProcessGeometryBitForBit) {
   using Output = ContactWorkspace::ThreadOutput;
   for (const auto& [slave, master] :
@@ -274,50 +275,61 @@ TEST(ContactGeometryShare, ProcessesSharingTheFaceLoopGiveTheOneProcessGeometryB
       const int n_processes = 3;
       std::vector<Output> outputs(n_processes);
       std::vector<mortar::InterfaceStatistics> statistics(n_processes);
-      ContactGeometry shared;
-      for (int rank = n_processes - 1; rank >= 0; --rank) {
-        ContactGeometryOptions o = options_for(p.surfaces);
-        o.share.faces = {n_faces * rank / n_processes, n_faces * (rank + 1) / n_processes};
-        int calls = 0;
-        o.share.exchange = [&](const std::optional<std::string>& failure, Output& out,
-                               mortar::InterfaceStatistics& st) -> std::optional<std::string> {
-          ++calls;
-          EXPECT_FALSE(failure.has_value());
-          outputs[rank] = out;
-          statistics[rank] = st;
-          if (rank > 0) return std::nullopt;  // a later rank: kept for rank 0's exchange
-          Output all;
-          mortar::InterfaceStatistics sum;
-          for (int r = 0; r < n_processes; ++r) {
-            const Output& q = outputs[r];
-            all.td.insert(all.td.end(), q.td.begin(), q.td.end());
-            all.tm.insert(all.tm.end(), q.tm.begin(), q.tm.end());
-            all.K_c.insert(all.K_c.end(), q.K_c.begin(), q.K_c.end());
-            all.gap.insert(all.gap.end(), q.gap.begin(), q.gap.end());
-            all.dgap.insert(all.dgap.end(), q.dgap.begin(), q.dgap.end());
-            all.linearized_faces += q.linearized_faces;
-            all.projection_failures += q.projection_failures;
-            sum.candidates += statistics[r].candidates;
-            sum.overlapping += statistics[r].overlapping;
-            sum.projection_failures += statistics[r].projection_failures;
-            sum.degenerate += statistics[r].degenerate;
+      for (const bool collect : {true, false})
+        for (int rank = 0; rank < n_processes; ++rank) {
+          ContactGeometryOptions o = options_for(p.surfaces);
+          o.share.faces = {n_faces * rank / n_processes, n_faces * (rank + 1) / n_processes};
+          int calls = 0;
+          o.share.exchange = [&](const std::optional<std::string>& failure, Output& out,
+                                 mortar::InterfaceStatistics& st) -> std::optional<std::string> {
+            ++calls;
+            EXPECT_FALSE(failure.has_value());
+            if (collect) {
+              outputs[rank] = out;
+              statistics[rank] = st;
+              return "collected";
+            }
+            Output all;
+            mortar::InterfaceStatistics sum;
+            for (int r = 0; r < n_processes; ++r) {
+              const Output& q = outputs[r];
+              all.td.insert(all.td.end(), q.td.begin(), q.td.end());
+              all.tm.insert(all.tm.end(), q.tm.begin(), q.tm.end());
+              all.K_c.insert(all.K_c.end(), q.K_c.begin(), q.K_c.end());
+              all.gap.insert(all.gap.end(), q.gap.begin(), q.gap.end());
+              all.dgap.insert(all.dgap.end(), q.dgap.begin(), q.dgap.end());
+              all.linearized_faces += q.linearized_faces;
+              all.projection_failures += q.projection_failures;
+              sum.candidates += statistics[r].candidates;
+              sum.overlapping += statistics[r].overlapping;
+              sum.projection_failures += statistics[r].projection_failures;
+              sum.degenerate += statistics[r].degenerate;
+            }
+            out = std::move(all);
+            st = sum;
+            return std::nullopt;
+          };
+          if (collect) {
+            EXPECT_THROW(evaluate_contact(p.surfaces, p.x, zs, flags, axes_of(p), o), Error);
+            EXPECT_EQ(calls, 1);
+            // Each process searched and integrated its own faces only.
+            EXPECT_GT(statistics[rank].candidates, 0);
+            EXPECT_LT(statistics[rank].candidates, one.statistics.candidates);
+            if (linearized) {
+              EXPECT_LT(outputs[rank].K_c.size(), one.K_c.size());
+            }
+            continue;
           }
-          out = std::move(all);
-          st = sum;
-          return std::nullopt;
-        };
-        shared = evaluate_contact(p.surfaces, p.x, zs, flags, axes_of(p), o);
-        EXPECT_EQ(calls, 1);
-        // Each process searched and integrated its own faces only.
-        EXPECT_GT(statistics[rank].candidates, 0);
-        EXPECT_LT(statistics[rank].candidates, one.statistics.candidates);
-      }
-      if (linearized) {
-        ASSERT_GT(one.K_c.size(), 0u);
-        EXPECT_LT(outputs[1].K_c.size(), one.K_c.size());
-      }
-      SCOPED_TRACE(::testing::Message() << fem::name(slave) << ", linearised " << linearized);
-      expect_same_geometry(one, shared);
+          const ContactGeometry shared =
+              evaluate_contact(p.surfaces, p.x, zs, flags, axes_of(p), o);
+          EXPECT_EQ(calls, 1);
+          if (linearized) {
+            ASSERT_GT(one.K_c.size(), 0u);
+          }
+          SCOPED_TRACE(::testing::Message() << fem::name(slave) << ", linearised " << linearized
+                                            << ", process " << rank);
+          expect_same_geometry(one, shared);
+        }
     }
   }
 }

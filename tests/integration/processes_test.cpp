@@ -212,15 +212,17 @@ TEST_P(Processes, AgreeWithOneProcessAndPassTheChecks) {
     EXPECT_EQ(s["parallel"]["linear_solve"], "distributed");
     ASSERT_EQ(s["parallel"]["peak_memory_mb"].size(), static_cast<std::size_t>(processes));
     for (const auto& mb : s["parallel"]["peak_memory_mb"]) EXPECT_GT(mb.get<double>(), 0.0);
-    // Contact: each process integrates its share of the slave faces (a contact interface's
-    // step entry has its active-set history).
-    bool contact = false;
-    for (const auto& i : s["steps"].back()["interfaces"])
+    // Ties and contact: each process integrates its share of the slave faces (a contact
+    // interface's step entry has its active-set history, a tie's its largest jump).
+    bool contact = false, tie = false;
+    for (const auto& i : s["steps"].back()["interfaces"]) {
       contact = contact || i.contains("active_set_per_iteration");
-    EXPECT_EQ(s["parallel"]
-                  .value("interfaces", nlohmann::json::object())
-                  .value("contact_integration", "none"),
-              contact ? "distributed" : "none")
+      tie = tie || i.contains("max_jump");
+    }
+    const nlohmann::json shared = s["parallel"].value("interfaces", nlohmann::json::object());
+    EXPECT_EQ(shared.value("contact_integration", "none"), contact ? "distributed" : "none")
+        << s["parallel"];
+    EXPECT_EQ(shared.value("tying_integration", "none"), tie ? "distributed" : "none")
         << s["parallel"];
     for (const auto& check : s["checks"]) EXPECT_TRUE(check["passed"].get<bool>()) << check;
     // Every global value of every step (reactions, contact forces, active-set sizes) as on one

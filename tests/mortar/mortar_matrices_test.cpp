@@ -7,6 +7,8 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <optional>
+#include <string>
 #include <vector>
 
 #include "interface_fixtures.h"
@@ -199,6 +201,93 @@ TEST_P(MortarMatricesCase, WeightedGapOfConstantGap) {
   for (Index j = 0; j < mm.n_slave(); ++j)
     EXPECT_NEAR(g[j], 0.25 * mm.m.row(j).sum(), 1e-13) << j;  // g_j = g int Phi_j
   EXPECT_THROW(weighted_gap(mm, in.slave, in.points.pairs, std::vector<double>(n + 1)), Error);
+}
+
+/// The same matrices, bases and face states, bit for bit.
+void expect_same_matrices(const MortarMatrices& one, const MortarMatrices& shared) {
+  const auto same = [](const SparseMatrix& a, const SparseMatrix& b) {
+    if (a.rows() != b.rows() || a.cols() != b.cols() || a.nonZeros() != b.nonZeros()) return false;
+    for (Index r = 0; r < a.outerSize(); ++r) {
+      SparseMatrix::InnerIterator ia(a, r), ib(b, r);
+      for (; ia && ib; ++ia, ++ib)
+        if (ia.col() != ib.col() || ia.value() != ib.value()) return false;
+      if (ia || ib) return false;
+    }
+    return true;
+  };
+  EXPECT_TRUE(same(one.d, shared.d));
+  EXPECT_TRUE(same(one.m, shared.m));
+  EXPECT_EQ(one.full_integrals, shared.full_integrals);
+  ASSERT_EQ(one.bases.size(), shared.bases.size());
+  bool any_modified = false;
+  for (std::size_t f = 0; f < one.bases.size(); ++f) {
+    EXPECT_EQ(one.face_status[f], shared.face_status[f]) << "face " << f;
+    EXPECT_EQ(one.coverage[f], shared.coverage[f]) << "face " << f;
+    EXPECT_EQ(one.bases[f].type, shared.bases[f].type);
+    EXPECT_TRUE(one.bases[f].coefficients == shared.bases[f].coefficients) << "face " << f;
+    any_modified = any_modified || one.face_status[f] == FaceModification::modified;
+  }
+  EXPECT_TRUE(any_modified);
+}
+
+// Three processes, played one after the other, each assembling its range of the slave faces
+// (with the boundary modification, which changes the bases of the faces at the crosslines). The
+// first round collects each process's output (its exchange then reports a failure, which is
+// thrown); in the second every process's exchange returns the outputs concatenated in rank
+// order, and every process's matrices, bases and face states are the one process's bit for bit.
+TEST_P(MortarMatricesCase, SharedOverProcessesGivesTheOneProcessMatricesBitForBit) {
+  const Case c = GetParam();
+  const Interface in = make_interface(c);
+  const int lx = (fem::order(c.slave) == 2 ? 2 : 1) * 3 + 1;
+  std::vector<Index> constrained;
+  for (const FaceNodes& f : in.slave)
+    for (int i = 0; i < f.n_nodes(); ++i)
+      if (f.nodes[i] % lx == 0) constrained.push_back(f.nodes[i]);
+  const RemovedNodes removed = find_removed_nodes(in.slave, constrained);
+  ASSERT_FALSE(removed.nodes.empty());
+  const MortarMatrices one =
+      assemble_mortar_matrices(in.slave, in.master, in.x, in.points.pairs, removed.nodes, {c.kind});
+  const int n_processes = 3;
+  const Index n_faces = static_cast<Index>(in.slave.size());
+  std::vector<MortarFaceLoopOutput> outputs(n_processes);
+  for (const bool collect : {true, false})
+    for (int rank = 0; rank < n_processes; ++rank) {
+      MortarMatricesOptions o{c.kind};
+      o.share.faces = {n_faces * rank / n_processes, n_faces * (rank + 1) / n_processes};
+      int calls = 0;
+      o.share.exchange = [&](const std::optional<std::string>& failure,
+                             MortarFaceLoopOutput& out) -> std::optional<std::string> {
+        ++calls;
+        EXPECT_FALSE(failure.has_value());
+        if (collect) {
+          outputs[rank] = out;
+          return "collected";
+        }
+        MortarFaceLoopOutput all;
+        for (const MortarFaceLoopOutput& q : outputs) {
+          all.td.insert(all.td.end(), q.td.begin(), q.td.end());
+          all.tm.insert(all.tm.end(), q.tm.begin(), q.tm.end());
+          all.faces.insert(all.faces.end(), q.faces.begin(), q.faces.end());
+        }
+        out = std::move(all);
+        return std::nullopt;
+      };
+      if (collect) {
+        EXPECT_THROW(
+            assemble_mortar_matrices(in.slave, in.master, in.x, in.points.pairs, removed.nodes, o),
+            Error);
+        EXPECT_EQ(outputs[rank].faces.size(),
+                  static_cast<std::size_t>(n_faces * (rank + 1) / n_processes -
+                                           n_faces * rank / n_processes));
+        EXPECT_EQ(calls, 1);
+        continue;
+      }
+      const MortarMatrices shared =
+          assemble_mortar_matrices(in.slave, in.master, in.x, in.points.pairs, removed.nodes, o);
+      EXPECT_EQ(calls, 1);
+      SCOPED_TRACE(::testing::Message() << "process " << rank);
+      expect_same_matrices(one, shared);
+    }
 }
 
 INSTANTIATE_TEST_SUITE_P(

@@ -186,7 +186,7 @@ struct ContactGeometryOptions {
   mortar::InterfacePointsOptions points;  ///< search (radius as `search.gap`), segment rule
   double sliver_fraction = 1e-6;
   /// Several processes: this process's share of the face loop (no exchange: one process).
-  FaceShare share;
+  FaceShare share = {};
 };
 
 /// Evaluates the interface at `coordinates` (3 per mesh node, current configuration). `z`: the

@@ -109,10 +109,18 @@ MortarMatrices assemble_mortar_matrices(std::span<const FaceNodes> slave_faces,
   face_options.kind = options.kind;
   face_options.distribution = options.distribution;
   face_options.sliver_fraction = options.sliver_fraction;
-  std::vector<Triplet> td, tm;
+  // Several processes: the face loop runs over this process's faces (the full integrals, cheap
+  // and per node, over all of them), and the outputs are exchanged.
+  const Index first_face = options.share.faces.first(n_faces),
+              end_face = options.share.faces.last(n_faces);
+  MortarFaceLoopOutput out;
+  std::vector<Triplet>& td = out.td;
+  std::vector<Triplet>& tm = out.tm;
+  out.faces.resize(static_cast<std::size_t>(end_face - first_face));
   std::vector<PairIntegrals<double>> integrals;
   FaceMatrices fm;
   std::vector<double> x(3 * fem::max_face_nodes);
+  std::optional<std::string> failure;
   for (std::size_t f = 0; f < n_faces; ++f) {
     const FaceNodes& face = slave_faces[f];
     const int n = face.n_nodes();
@@ -127,37 +135,67 @@ MortarMatrices assemble_mortar_matrices(std::span<const FaceNodes> slave_faces,
       sl[i] = mm.slave_local(face.nodes[i]);
       mm.full_integrals[sl[i]] += node_integrals(i);
     }
-    const Face<double> sf = gather_face(face, coordinates);
-    integrals.resize(face_pairs[f].size());
-    for (std::size_t k = 0; k < face_pairs[f].size(); ++k) {
-      const PairPoints& pair = pairs[face_pairs[f][k]];
-      for (const MortarPoint<double>& q : pair.points) {
-        check_parameters(face.type, q.xi_slave, "slave", pair.slave_face);
-        check_parameters(master_faces[pair.master_face].type, q.xi_master, "master",
-                         pair.master_face);
+    const Index fi = static_cast<Index>(f);
+    if (fi < first_face || fi >= end_face || failure) continue;
+    try {
+      const Face<double> sf = gather_face(face, coordinates);
+      integrals.resize(face_pairs[f].size());
+      for (std::size_t k = 0; k < face_pairs[f].size(); ++k) {
+        const PairPoints& pair = pairs[face_pairs[f][k]];
+        for (const MortarPoint<double>& q : pair.points) {
+          check_parameters(face.type, q.xi_slave, "slave", pair.slave_face);
+          check_parameters(master_faces[pair.master_face].type, q.xi_master, "master",
+                           pair.master_face);
+        }
+        pair_integrals(sf, gather_face(master_faces[pair.master_face], coordinates), options.kind,
+                       pair.points, std::span<const Vec3T<double>>(), integrals[k]);
       }
-      pair_integrals(sf, gather_face(master_faces[pair.master_face], coordinates), options.kind,
-                     pair.points, std::span<const Vec3T<double>>(), integrals[k]);
-    }
-    const NodeMask mask = removed_mask(face, removed);
-    face_matrices(face.type, integrals, mask, node_integrals.sum(), face_options, fm,
-                  std::span<const double>(node_integrals.data(),
-                                          static_cast<std::size_t>(node_integrals.size())));
-    mm.bases[f] = MultiplierBasis<double>{face.type, options.kind, fm.A};
-    mm.face_status[f] = fm.modification;
-    mm.coverage[f] = fm.status;
-    if (fm.status != FaceStatus::ok) continue;
-    for (int j = 0; j < n; ++j) {
-      if (!mm.has_multiplier[sl[j]]) continue;
-      for (int k = 0; k < n; ++k)
-        if (fm.D(j, k) != 0.0) td.emplace_back(sl[j], sl[k], fm.D(j, k));
-      for (std::size_t p = 0; p < face_pairs[f].size(); ++p) {
-        const FaceNodes& mf = master_faces[pairs[face_pairs[f][p]].master_face];
-        for (int l = 0; l < mf.n_nodes(); ++l)
-          if (fm.M[p](j, l) != 0.0)
-            tm.emplace_back(sl[j], mm.master_local(mf.nodes[l]), fm.M[p](j, l));
+      const NodeMask mask = removed_mask(face, removed);
+      face_matrices(face.type, integrals, mask, node_integrals.sum(), face_options, fm,
+                    std::span<const double>(node_integrals.data(),
+                                            static_cast<std::size_t>(node_integrals.size())));
+      MortarFaceLoopOutput::Face& result = out.faces[static_cast<std::size_t>(fi - first_face)];
+      result.modification = fm.modification;
+      result.coverage = fm.status;
+      result.n = static_cast<int>(fm.A.rows());
+      for (int c = 0; c < result.n; ++c)
+        for (int r = 0; r < result.n; ++r) result.A[c * result.n + r] = fm.A(r, c);
+      if (fm.status != FaceStatus::ok) continue;
+      for (int j = 0; j < n; ++j) {
+        if (!mm.has_multiplier[sl[j]]) continue;
+        for (int k = 0; k < n; ++k)
+          if (fm.D(j, k) != 0.0) td.emplace_back(sl[j], sl[k], fm.D(j, k));
+        for (std::size_t p = 0; p < face_pairs[f].size(); ++p) {
+          const FaceNodes& mf = master_faces[pairs[face_pairs[f][p]].master_face];
+          for (int l = 0; l < mf.n_nodes(); ++l)
+            if (fm.M[p](j, l) != 0.0)
+              tm.emplace_back(sl[j], mm.master_local(mf.nodes[l]), fm.M[p](j, l));
+        }
       }
+    } catch (const Error& e) {
+      if (!options.share.exchange) throw;
+      failure = e.what();
     }
+  }
+  // The faces of `out` start at this process's first face, or, exchanged, at face 0.
+  Index out_first = first_face;
+  if (options.share.exchange) {
+    failure = options.share.exchange(failure, out);
+    if (failure) throw Error(*failure);
+    MORTISE_CHECK(out.faces.size() == n_faces,
+                  "internal error: the processes' face ranges give {} of {} slave faces",
+                  out.faces.size(), n_faces);
+    out_first = 0;
+  }
+  for (std::size_t k = 0; k < out.faces.size(); ++k) {
+    const MortarFaceLoopOutput::Face& result = out.faces[k];
+    const std::size_t f = static_cast<std::size_t>(out_first) + k;
+    FaceMatrix<double> A(result.n, result.n);
+    for (int c = 0; c < result.n; ++c)
+      for (int r = 0; r < result.n; ++r) A(r, c) = result.A[c * result.n + r];
+    mm.bases[f] = MultiplierBasis<double>{slave_faces[f].type, options.kind, A};
+    mm.face_status[f] = result.modification;
+    mm.coverage[f] = result.coverage;
   }
   mm.d.resize(mm.n_slave(), mm.n_slave());
   mm.m.resize(mm.n_slave(), mm.n_master());

@@ -13,7 +13,10 @@
 // constants exactly. Columns of removed slave nodes (crosspoint/crossline modification) are kept
 // in D: they couple like master nodes.
 #include <Eigen/SparseCore>
+#include <functional>
+#include <optional>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "mortise/base/types.h"
@@ -27,10 +30,39 @@ namespace mortise::mortar {
 
 using SparseMatrix = Eigen::SparseMatrix<double, Eigen::RowMajor, Index>;
 
+/// One process's share of assemble_mortar_matrices' face loop: the D and M entries of its slave
+/// faces and, per face of its range in order, what the face loop decides for it.
+struct MortarFaceLoopOutput {
+  using Triplet = Eigen::Triplet<double, Index>;
+  std::vector<Triplet> td, tm;
+  struct Face {
+    FaceModification modification = FaceModification::unchanged;
+    FaceStatus coverage = FaceStatus::uncovered;
+    int n = 0;  ///< the basis coefficients A are n x n
+    double A[fem::max_face_nodes * fem::max_face_nodes] = {};
+  };
+  std::vector<Face> faces;
+};
+
+/// How several processes assemble one interface's matrices together: each integrates a
+/// contiguous range of the slave faces, and `exchange` replaces each process's face-loop output
+/// by every process's in rank order (the ranges are consecutive: the faces then come in face
+/// order, and D and M are the one process's bit for bit).
+struct MortarShare {
+  FaceRange faces;  ///< this process's slave faces (all by default)
+  /// Collective; see contact::FaceShare: returns the lowest-ranked process's failure if any
+  /// process has one, else replaces `output` by the concatenation of every process's.
+  std::function<std::optional<std::string>(const std::optional<std::string>& failure,
+                                           MortarFaceLoopOutput& output)>
+      exchange;
+};
+
 struct MortarMatricesOptions {
   MultiplierKind kind = MultiplierKind::dual;
   BoundaryDistribution distribution = BoundaryDistribution::uniform;
   double sliver_fraction = 1e-6;  ///< see face_matrices.h
+  /// Several processes: this process's share (`pairs` need only be those of its faces).
+  MortarShare share = {};
 };
 
 struct MortarMatrices {

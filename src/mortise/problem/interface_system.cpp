@@ -26,6 +26,43 @@ std::vector<const mesh::SideSet*> side_sets(const mesh::Mesh& mesh,
   return sets;
 }
 
+/// The exchange of a tie's set-up over the processes (mortar::MortarShare).
+std::optional<std::string> exchange_tie_faces(const std::optional<std::string>& failure,
+                                              mortar::MortarFaceLoopOutput& out) {
+  if (std::optional<std::string> agreed = solver::first_error(failure)) return agreed;
+  solver::gather_to_all(out.td);
+  solver::gather_to_all(out.tm);
+  solver::gather_to_all(out.faces);
+  return std::nullopt;
+}
+
+/// The exchange of a contact evaluation's face loop over the processes (contact::FaceShare).
+std::optional<std::string> exchange_contact_faces(const std::optional<std::string>& failure,
+                                                  contact::ContactWorkspace::ThreadOutput& out,
+                                                  mortar::InterfaceStatistics& statistics) {
+  if (std::optional<std::string> agreed = solver::first_error(failure)) return agreed;
+  solver::gather_to_all(out.td);
+  solver::gather_to_all(out.tm);
+  solver::gather_to_all(out.K_c);
+  solver::gather_to_all(out.gap);
+  solver::gather_to_all(out.dgap);
+  // Counts below 2^53 are summed exactly as doubles.
+  std::array<double, 6> counts{static_cast<double>(out.linearized_faces),
+                               static_cast<double>(out.projection_failures),
+                               static_cast<double>(statistics.candidates),
+                               static_cast<double>(statistics.overlapping),
+                               static_cast<double>(statistics.projection_failures),
+                               static_cast<double>(statistics.degenerate)};
+  solver::sum_over_processes(counts);
+  out.linearized_faces = static_cast<Index>(counts[0]);
+  out.projection_failures = static_cast<Index>(counts[1]);
+  statistics.candidates = static_cast<Index>(counts[2]);
+  statistics.overlapping = static_cast<Index>(counts[3]);
+  statistics.projection_failures = static_cast<Index>(counts[4]);
+  statistics.degenerate = static_cast<Index>(counts[5]);
+  return std::nullopt;
+}
+
 }  // namespace
 
 InterfaceSystem::InterfaceSystem(const input::ProblemConfig& config, const mesh::Mesh& mesh,
@@ -61,6 +98,11 @@ InterfaceSystem::InterfaceSystem(const input::ProblemConfig& config, const mesh:
     spec.integration_degree = ic.integration_degree;
     spec.search.relative_enlargement = ic.search_margin;
     spec.condense = ic.solution == solver::ConstraintSolution::condensation;
+    if (solver::process_count() > 1) {
+      spec.process = solver::process_rank();
+      spec.processes = solver::process_count();
+      spec.exchange = exchange_tie_faces;
+    }
     std::vector<Index> constrained = dirichlet;
     for (std::size_t j = 0; j < touched.size(); ++j)
       if (j != i) constrained.insert(constrained.end(), touched[j].begin(), touched[j].end());
@@ -148,6 +190,10 @@ InterfaceSystem::InterfaceSystem(const input::ProblemConfig& config, const mesh:
         ci.name(), ci.surfaces().slave_faces.size(), ci.surfaces().master_faces.size(),
         ci.n_slave(), solver::name(ci.solution()), ci.c_n());
   }
+  // Several processes evaluate the contact interfaces together (the ties were set up together
+  // above).
+  if (solver::process_count() > 1)
+    share_contact_evaluation(solver::process_rank(), solver::process_count());
 
   // Condensed ties -> u = T u_r; saddle-point interfaces -> constraint rows on u.
   const Index n_full = model.n_dofs();
@@ -639,37 +685,12 @@ solver::RowOwnership InterfaceSystem::distribute(std::span<const int> node_owner
 void InterfaceSystem::share_contact_evaluation(int rank, int count) {
   MORTISE_CHECK(count >= 1 && rank >= 0 && rank < count,
                 "internal error: process {} of {} shares the contact evaluation", rank, count);
-  using Output = contact::ContactWorkspace::ThreadOutput;
-  const auto exchange = [](const std::optional<std::string>& failure, Output& out,
-                           mortar::InterfaceStatistics& statistics) -> std::optional<std::string> {
-    if (std::optional<std::string> agreed = solver::first_error(failure)) return agreed;
-    solver::gather_to_all(out.td);
-    solver::gather_to_all(out.tm);
-    solver::gather_to_all(out.K_c);
-    solver::gather_to_all(out.gap);
-    solver::gather_to_all(out.dgap);
-    // Counts below 2^53 are summed exactly as doubles.
-    std::array<double, 6> counts{static_cast<double>(out.linearized_faces),
-                                 static_cast<double>(out.projection_failures),
-                                 static_cast<double>(statistics.candidates),
-                                 static_cast<double>(statistics.overlapping),
-                                 static_cast<double>(statistics.projection_failures),
-                                 static_cast<double>(statistics.degenerate)};
-    solver::sum_over_processes(counts);
-    out.linearized_faces = static_cast<Index>(counts[0]);
-    out.projection_failures = static_cast<Index>(counts[1]);
-    statistics.candidates = static_cast<Index>(counts[2]);
-    statistics.overlapping = static_cast<Index>(counts[3]);
-    statistics.projection_failures = static_cast<Index>(counts[4]);
-    statistics.degenerate = static_cast<Index>(counts[5]);
-    return std::nullopt;
-  };
   for (const auto& c : contacts_) {
     const long long n = static_cast<long long>(c->surfaces().slave_faces.size());
     contact::FaceShare share;
     share.faces = {static_cast<Index>(n * rank / count),
                    static_cast<Index>(n * (rank + 1) / count)};
-    share.exchange = exchange;
+    share.exchange = exchange_contact_faces;
     c->share_evaluation(std::move(share));
   }
 }

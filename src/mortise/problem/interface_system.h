@@ -80,7 +80,8 @@ class InterfaceSystem final : public solver::NonlinearProblem {
   /// now on, process `rank` of `count` integrating the `rank`-th of `count` consecutive ranges of
   /// each interface's slave faces (contact::FaceShare); the face-loop outputs are exchanged, so
   /// that every process holds the same, whole interface state (and active set) as one process
-  /// would, bit for bit. Collective from then on: every assembly.
+  /// would, bit for bit. Collective from then on: every assembly. The constructor calls it when
+  /// solver::process_count() > 1 (and sets the ties up together the same way).
   void share_contact_evaluation(int rank, int count);
   /// Distributed: w = K v from this process's complete rows, summed over the processes.
   void multiply(const fem::SparseMatrix& K, const fem::Vector& v, fem::Vector& w) const override;

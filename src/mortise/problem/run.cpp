@@ -682,7 +682,6 @@ RunResult run_logged(const input::ProblemConfig& config, const RunOptions& optio
       row_ownership = tied.distribute(partition->node_owner, rank);
       distributed_assembly = true;
     }
-    tied.share_contact_evaluation(rank, n_processes);
   }
   log::info("mortise: {} | {} nodes, {} cells, {} dofs, {} blocks, {} thread(s){}",
             config.title.empty() ? config.source.filename().string() : config.title, mesh.n_nodes(),
@@ -707,13 +706,13 @@ RunResult run_logged(const input::ProblemConfig& config, const RunOptions& optio
                            ? "distributed"
                            : "replicated"}};
   if (partition) parallel_json["cells_per_process"] = partition->cell_counts();
-  // The contact evaluation's search, integration and linearisation are shared (each process its
-  // range of the slave faces, the outputs exchanged); the ties' set-up (their mortar integration,
-  // once) and what follows the contact face loop (active set, condensation) run whole on every
-  // process, identically.
+  // The interfaces' search and mortar integration are shared (each process its range of the
+  // slave faces, the outputs exchanged: InterfaceSystem's constructor): the ties' set-up, and the
+  // contact evaluation's face loop with its linearisation. What follows the exchange (the ties'
+  // condensation, the contact active set and condensation) runs whole on every process, alike.
   if (n_processes > 1 && !tied.interface_names().empty()) {
     nlohmann::json interfaces = nlohmann::json::object();
-    if (!tied.tying_interfaces().empty()) interfaces["tying_setup"] = "replicated";
+    if (!tied.tying_interfaces().empty()) interfaces["tying_integration"] = "distributed";
     if (!tied.contact_interfaces().empty()) {
       interfaces["contact_integration"] = "distributed";
       interfaces["contact_active_set"] = "replicated";

@@ -105,8 +105,22 @@ TyingInterface build_tying_interface(const mesh::Mesh& mesh, const TyingSpec& sp
                                       ? spec.integration_degree
                                       : exact_degree(ti.slave_faces, ti.master_faces);
   points_options.search = spec.search;
-  const mortar::InterfacePoints points =
-      mortar::integrate_interface(ti.slave_faces, ti.master_faces, x, points_options);
+  mortar::MortarMatricesOptions options;
+  if (spec.exchange) {
+    const long long n = static_cast<long long>(ti.slave_faces.size());
+    options.share.faces = {static_cast<Index>(n * spec.process / spec.processes),
+                           static_cast<Index>(n * (spec.process + 1) / spec.processes)};
+    options.share.exchange = spec.exchange;
+  }
+  mortar::InterfacePoints points;
+  try {
+    mortar::integrate_interface(ti.slave_faces, ti.master_faces, x, points_options, points, {},
+                                options.share.faces);
+  } catch (const Error& e) {
+    if (!spec.exchange) throw;
+    mortar::MortarFaceLoopOutput none;  // the other processes wait in the exchange
+    throw Error(spec.exchange(std::string(e.what()), none).value_or(e.what()));
+  }
 
   // Nodes without multiplier.
   if (spec.crosspoints == CrosspointTreatment::automatic) {
@@ -118,7 +132,6 @@ TyingInterface build_tying_interface(const mesh::Mesh& mesh, const TyingSpec& sp
     std::sort(ti.removed.begin(), ti.removed.end());
     ti.removed.erase(std::unique(ti.removed.begin(), ti.removed.end()), ti.removed.end());
   }
-  mortar::MortarMatricesOptions options;
   options.kind = spec.multiplier;
   ti.matrices = mortar::assemble_mortar_matrices(ti.slave_faces, ti.master_faces, x, points.pairs,
                                                  ti.removed, options);

@@ -40,6 +40,11 @@ struct TyingSpec {
       0;  ///< triangle rule degree on the integration cells; 0 = exact_degree()
   mortar::SearchOptions search;  ///< margin: how far apart tied faces may be (search.h)
   bool condense = true;          ///< build the condensation ties (needs dual multipliers)
+  /// Several processes set the interface up together (with `exchange`, collective): process
+  /// `process` of `processes` searches and integrates the process-th of `processes` consecutive
+  /// ranges of the slave faces (mortar::MortarShare); every process gets the whole interface.
+  int process = 0, processes = 1;
+  decltype(mortar::MortarShare::exchange) exchange;
 };
 
 /// u_slave = sum coefficient * u_other for every displacement component.
