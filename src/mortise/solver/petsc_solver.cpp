@@ -58,9 +58,11 @@ struct PetscSolver::Impl {
   std::vector<Index> owned_rows;
   std::vector<PetscInt> local_row_ptr, local_cols;
   std::vector<PetscScalar> local_values;
-  /// Several processes: entry k of the owned rows -> its place in the distributed matrix's
-  /// diagonal block (p >= 0: its value array at p) or off-diagonal block (p < 0: at -p - 1).
-  std::vector<PetscInt> block_position;
+  /// Several processes: per entry of the input's column storage, its place in the distributed
+  /// matrix's diagonal block (e >= 0: its value array at e), none (e == -1: a row another
+  /// process owns), or in the off-diagonal block (e <= -2: at -e - 2). One index per input
+  /// entry (no csr_to_csc).
+  std::vector<PetscInt> entry_position;
   bool extracted_by_columns = false;  ///< the owned rows were read as columns (symmetric)
   Vec x_all = nullptr;
   VecScatter to_all = nullptr;
@@ -182,10 +184,28 @@ struct PetscSolver::Impl {
     row_end = start[rank + 1];
   }
 
+  /// The map between the extracted entries k and M's entries p: csr_to_csc (k -> p), or, by
+  /// entry, entry_position (p -> k, -1 for entries not extracted).
+  void start_entry_map(const fem::SparseMatrix& M, std::size_t n_extracted, bool by_entry) {
+    if (by_entry) {
+      csr_to_csc = {};
+      entry_position.assign(static_cast<std::size_t>(M.nonZeros()), -1);
+    } else {
+      csr_to_csc.assign(n_extracted, 0);
+    }
+  }
+  void map_entry(PetscInt k, int p, bool by_entry) {
+    if (by_entry)
+      entry_position[static_cast<std::size_t>(p)] = k;
+    else
+      csr_to_csc[static_cast<std::size_t>(k)] = p;
+  }
+
   /// This process's rows of M (number_rows()) in compressed rows (local_row_ptr, local_cols with
   /// PETSc's column numbers, local_values if `with_values`; csr_to_csc maps each entry to its
   /// position in M's column storage), sorted in each row as PETSc stores them.
-  void extract_owned_rows(const fem::SparseMatrix& M, bool with_values = true) {
+  void extract_owned_rows(const fem::SparseMatrix& M, bool with_values = true,
+                          bool by_entry = false) {
     const auto n = static_cast<PetscInt>(M.cols());
     const int* outer = M.outerIndexPtr();
     const int* inner = M.innerIndexPtr();
@@ -200,7 +220,7 @@ struct PetscSolver::Impl {
     for (PetscInt i = 0; i < n_local; ++i) local_row_ptr[i + 1] += local_row_ptr[i];
     const auto nnz = static_cast<std::size_t>(local_row_ptr.back());
     local_cols.assign(nnz, 0);
-    csr_to_csc.assign(nnz, 0);
+    start_entry_map(M, nnz, by_entry);
     // The columns visited in PETSc's order, so that each row's entries come out sorted.
     std::vector<PetscInt> column_of(static_cast<std::size_t>(n));
     for (PetscInt j = 0; j < n; ++j) column_of[petsc_row[static_cast<std::size_t>(j)]] = j;
@@ -211,7 +231,7 @@ struct PetscSolver::Impl {
         if (const PetscInt i = local[inner[p]]; i >= 0) {
           const PetscInt k = next[i]++;
           local_cols[k] = jp;
-          csr_to_csc[k] = p;
+          map_entry(k, p, by_entry);
         }
     }
     if (!with_values) return;
@@ -222,7 +242,8 @@ struct PetscSolver::Impl {
   /// extract_owned_rows() of a symmetric M, read as its columns (row i is column i, contiguous in
   /// M's storage): a distributed assembly may complete only those (LinearSolver::
   /// set_row_ownership).
-  void extract_owned_columns(const fem::SparseMatrix& M, bool with_values = true) {
+  void extract_owned_columns(const fem::SparseMatrix& M, bool with_values = true,
+                             bool by_entry = false) {
     const int* outer = M.outerIndexPtr();
     const int* inner = M.innerIndexPtr();
     const auto n_local = static_cast<PetscInt>(owned_rows.size());
@@ -233,7 +254,7 @@ struct PetscSolver::Impl {
     }
     const auto nnz = static_cast<std::size_t>(local_row_ptr.back());
     local_cols.assign(nnz, 0);
-    csr_to_csc.assign(nnz, 0);
+    start_entry_map(M, nnz, by_entry);
     std::vector<std::pair<PetscInt, int>> row;
     for (PetscInt i = 0; i < n_local; ++i) {
       const auto j = static_cast<std::size_t>(owned_rows[static_cast<std::size_t>(i)]);
@@ -243,7 +264,7 @@ struct PetscSolver::Impl {
       std::sort(row.begin(), row.end());
       for (std::size_t e = 0; e < row.size(); ++e) {
         local_cols[static_cast<std::size_t>(local_row_ptr[i]) + e] = row[e].first;
-        csr_to_csc[static_cast<std::size_t>(local_row_ptr[i]) + e] = row[e].second;
+        map_entry(local_row_ptr[i] + static_cast<PetscInt>(e), row[e].second, by_entry);
       }
     }
     if (!with_values) return;
@@ -261,9 +282,9 @@ struct PetscSolver::Impl {
         (null_space.block_size > 1 && n % null_space.block_size == 0) ? null_space.block_size : 1;
     number_rows(n, bs);
     if (symmetric)
-      extract_owned_columns(M, false);
+      extract_owned_columns(M, false, true);
     else
-      extract_owned_rows(M, false);
+      extract_owned_rows(M, false, true);
     extracted_by_columns = symmetric;
     const PetscInt n_local = row_end - row_begin;
     destroy_matrix();
@@ -277,12 +298,12 @@ struct PetscSolver::Impl {
     // Each row's entries are sorted by PETSc's column, and PETSc keeps that order in both
     // blocks (the off-diagonal block's compacted columns follow the global order): an entry's
     // place in its block is its row's start there plus the entries of that block before it.
-    block_position.assign(csr_to_csc.size(), 0);
+    // Written over local_cols (PETSc has the structure), in entry_position's code.
     PetscInt diagonal = 0, off_diagonal = 0;
     for (PetscInt i = 0; i + row_begin < row_end; ++i)
       for (PetscInt k = local_row_ptr[i]; k < local_row_ptr[i + 1]; ++k) {
         const bool in_diagonal = local_cols[k] >= row_begin && local_cols[k] < row_end;
-        block_position[k] = in_diagonal ? diagonal++ : -(off_diagonal++) - 1;
+        local_cols[k] = in_diagonal ? diagonal++ : -(off_diagonal++) - 2;
       }
     Mat Ad = nullptr, Ao = nullptr;
     check(MatMPIAIJGetSeqAIJ(A, &Ad, &Ao, nullptr), "MatMPIAIJGetSeqAIJ");
@@ -294,6 +315,8 @@ struct PetscSolver::Impl {
                   "internal error: PETSc's distributed matrix holds {} + {} entries, {} + {} given",
                   info_d.nz_used, info_o.nz_used, diagonal, off_diagonal);
     // PETSc holds the structure now; the values go straight into its blocks.
+    for (PetscInt& e : entry_position)
+      if (e >= 0) e = local_cols[static_cast<std::size_t>(e)];
     local_row_ptr = {};
     local_cols = {};
     refresh_distributed(M);
@@ -309,10 +332,16 @@ struct PetscSolver::Impl {
     PetscScalar *ad = nullptr, *ao = nullptr;
     check(MatSeqAIJGetArray(Ad, &ad), "MatSeqAIJGetArray");
     check(MatSeqAIJGetArray(Ao, &ao), "MatSeqAIJGetArray");
+    MORTISE_CHECK(static_cast<std::size_t>(M.nonZeros()) == entry_position.size(),
+                  "internal error: {} entries for a distributed matrix built from {}", M.nonZeros(),
+                  entry_position.size());
     const double* v = M.valuePtr();
-    for (std::size_t k = 0; k < csr_to_csc.size(); ++k) {
-      const PetscInt p = block_position[k];
-      (p >= 0 ? ad[p] : ao[-p - 1]) = v[csr_to_csc[k]];
+    for (std::size_t p = 0; p < entry_position.size(); ++p) {
+      const PetscInt e = entry_position[p];
+      if (e >= 0)
+        ad[e] = v[p];
+      else if (e <= -2)
+        ao[-e - 2] = v[p];
     }
     check(MatSeqAIJRestoreArray(Ao, &ao), "MatSeqAIJRestoreArray");
     check(MatSeqAIJRestoreArray(Ad, &ad), "MatSeqAIJRestoreArray");
