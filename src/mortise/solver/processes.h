@@ -7,9 +7,10 @@
 // process owning the rows of its nodes, and the assembly is distributed too: each process
 // computes the cells touching its nodes, the slave nodes tied to them and the contact slave
 // nodes, and only its rows of the tangent are complete there (NonlinearProblem::multiply sums
-// products from them); the residual is summed over the processes. The interfaces are evaluated
-// whole on every process. The SuiteSparse solvers solve the whole system on every process
-// alike. Memory does not shrink with N yet: every process holds the mesh and the whole
+// products from them); the residual is summed over the processes. The interfaces' search and
+// mortar integration are shared (each process its range of the slave faces, the results
+// gathered: gather_to_all), after which every process holds whole interfaces. The SuiteSparse
+// solvers solve the whole system on every process alike. Memory does not shrink with N yet: every process holds the mesh and the whole
 // (replicated) vectors and matrix pattern.
 //
 // Collectives (barrier, any_process, broadcast, ...) must be called by every process at the
