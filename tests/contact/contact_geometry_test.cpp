@@ -14,6 +14,7 @@
 #include <omp.h>
 
 #include "../mortar/test_surfaces.h"
+#include "../support/same_sparse.h"
 
 namespace mortise::contact {
 namespace {
@@ -197,18 +198,8 @@ void expect_same_geometry(const ContactGeometry& a, const ContactGeometry& b) {
   EXPECT_EQ(a.linearized_faces, b.linearized_faces);
   EXPECT_EQ(a.D, b.D);
   EXPECT_EQ(a.gap, b.gap);
-  const auto same_matrix = [](const RowMatrix& x, const RowMatrix& y) {
-    if (x.rows() != y.rows() || x.cols() != y.cols() || x.nonZeros() != y.nonZeros()) return false;
-    for (Index r = 0; r < x.outerSize(); ++r) {
-      RowMatrix::InnerIterator ix(x, r), iy(y, r);
-      for (; ix && iy; ++ix, ++iy)
-        if (ix.col() != iy.col() || ix.value() != iy.value()) return false;
-      if (ix || iy) return false;
-    }
-    return true;
-  };
-  EXPECT_TRUE(same_matrix(a.D_matrix, b.D_matrix));
-  EXPECT_TRUE(same_matrix(a.M, b.M));
+  EXPECT_TRUE(test::same_sparse(a.D_matrix, b.D_matrix));
+  EXPECT_TRUE(test::same_sparse(a.M, b.M));
   ASSERT_EQ(a.dgap.size(), b.dgap.size());
   for (std::size_t j = 0; j < a.dgap.size(); ++j) {
     EXPECT_EQ(a.dgap[j].dof, b.dgap[j].dof) << "slave node " << j;

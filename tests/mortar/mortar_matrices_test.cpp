@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "../support/same_sparse.h"
 #include "interface_fixtures.h"
 #include "mortise/base/error.h"
 #include "mortise/fem/quadrature.h"
@@ -205,18 +206,8 @@ TEST_P(MortarMatricesCase, WeightedGapOfConstantGap) {
 
 /// The same matrices, bases and face states, bit for bit.
 void expect_same_matrices(const MortarMatrices& one, const MortarMatrices& shared) {
-  const auto same = [](const SparseMatrix& a, const SparseMatrix& b) {
-    if (a.rows() != b.rows() || a.cols() != b.cols() || a.nonZeros() != b.nonZeros()) return false;
-    for (Index r = 0; r < a.outerSize(); ++r) {
-      SparseMatrix::InnerIterator ia(a, r), ib(b, r);
-      for (; ia && ib; ++ia, ++ib)
-        if (ia.col() != ib.col() || ia.value() != ib.value()) return false;
-      if (ia || ib) return false;
-    }
-    return true;
-  };
-  EXPECT_TRUE(same(one.d, shared.d));
-  EXPECT_TRUE(same(one.m, shared.m));
+  EXPECT_TRUE(test::same_sparse(one.d, shared.d));
+  EXPECT_TRUE(test::same_sparse(one.m, shared.m));
   EXPECT_EQ(one.full_integrals, shared.full_integrals);
   ASSERT_EQ(one.bases.size(), shared.bases.size());
   bool any_modified = false;
