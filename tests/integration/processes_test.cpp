@@ -215,7 +215,8 @@ TEST_P(Processes, AgreeWithOneProcessAndPassTheChecks) {
     // Ties and contact: each process integrates its share of the slave faces (a contact
     // interface's step entry has its active-set history, a tie's its largest jump).
     bool contact = false, tie = false;
-    for (const auto& i : s["steps"].back()["interfaces"]) {
+    const nlohmann::json& last = s["steps"].back();
+    for (const auto& i : last.value("interfaces", nlohmann::json::array())) {
       contact = contact || i.contains("active_set_per_iteration");
       tie = tie || i.contains("max_jump");
     }
