@@ -10,8 +10,8 @@
 // products from them); the residual is summed over the processes. The interfaces' search and
 // mortar integration are shared (each process its range of the slave faces, the results
 // gathered: gather_to_all), after which every process holds whole interfaces. The SuiteSparse
-// solvers solve the whole system on every process alike. Memory does not shrink with N yet: every process holds the mesh and the whole
-// (replicated) vectors and matrix pattern.
+// solvers solve the whole system on every process alike. Memory shrinks with N only in the
+// matrices: every process holds the mesh and the whole (replicated) state vectors.
 //
 // Collectives (barrier, any_process, broadcast, ...) must be called by every process at the
 // same point of the run; since the run is replicated they are, and a failure seen by one process
