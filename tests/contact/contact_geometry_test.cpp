@@ -256,7 +256,6 @@ TEST(ContactGeometryShare, ProcessesSharingTheFaceLoopGiveTheOneProcessGeometryB
        {std::pair{CellType::quad4, CellType::quad4}, std::pair{CellType::quad8, CellType::quad4}}) {
     const Patch p = make_patch(slave, master, 9, 10, 0.02, 0.01, mortar::MultiplierKind::dual);
     const Index ns = p.surfaces.n_slave();
-    const Index n_faces = static_cast<Index>(p.surfaces.slave_faces.size());
     const std::vector<Vec3> z = random_multipliers(ns, 7);
     for (const bool linearized : {false, true}) {
       const std::vector<char> flags(ns, linearized ? 1 : 0);
@@ -269,7 +268,8 @@ TEST(ContactGeometryShare, ProcessesSharingTheFaceLoopGiveTheOneProcessGeometryB
       for (const bool collect : {true, false})
         for (int rank = 0; rank < n_processes; ++rank) {
           ContactGeometryOptions o = options_for(p.surfaces);
-          o.share.faces = {n_faces * rank / n_processes, n_faces * (rank + 1) / n_processes};
+          o.share.faces =
+              mortar::FaceRange::share(p.surfaces.slave_faces.size(), rank, n_processes);
           int calls = 0;
           o.share.exchange = [&](const std::optional<std::string>& failure, Output& out,
                                  mortar::InterfaceStatistics& st) -> std::optional<std::string> {
@@ -283,14 +283,7 @@ TEST(ContactGeometryShare, ProcessesSharingTheFaceLoopGiveTheOneProcessGeometryB
             Output all;
             mortar::InterfaceStatistics sum;
             for (int r = 0; r < n_processes; ++r) {
-              const Output& q = outputs[r];
-              all.td.insert(all.td.end(), q.td.begin(), q.td.end());
-              all.tm.insert(all.tm.end(), q.tm.begin(), q.tm.end());
-              all.K_c.insert(all.K_c.end(), q.K_c.begin(), q.K_c.end());
-              all.gap.insert(all.gap.end(), q.gap.begin(), q.gap.end());
-              all.dgap.insert(all.dgap.end(), q.dgap.begin(), q.dgap.end());
-              all.linearized_faces += q.linearized_faces;
-              all.projection_failures += q.projection_failures;
+              all.append(outputs[r]);
               sum.candidates += statistics[r].candidates;
               sum.overlapping += statistics[r].overlapping;
               sum.projection_failures += statistics[r].projection_failures;

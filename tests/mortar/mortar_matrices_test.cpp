@@ -255,11 +255,7 @@ TEST_P(MortarMatricesCase, SharedOverProcessesGivesTheOneProcessMatricesBitForBi
           return "collected";
         }
         MortarFaceLoopOutput all;
-        for (const MortarFaceLoopOutput& q : outputs) {
-          all.td.insert(all.td.end(), q.td.begin(), q.td.end());
-          all.tm.insert(all.tm.end(), q.tm.begin(), q.tm.end());
-          all.faces.insert(all.faces.end(), q.faces.begin(), q.faces.end());
-        }
+        for (const MortarFaceLoopOutput& q : outputs) all.append(q);
         out = std::move(all);
         return std::nullopt;
       };

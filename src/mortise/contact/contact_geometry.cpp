@@ -137,6 +137,16 @@ void ContactWorkspace::ThreadOutput::clear() {
   projection_failures = 0;
 }
 
+void ContactWorkspace::ThreadOutput::append(const ThreadOutput& o) {
+  td.insert(td.end(), o.td.begin(), o.td.end());
+  tm.insert(tm.end(), o.tm.begin(), o.tm.end());
+  K_c.insert(K_c.end(), o.K_c.begin(), o.K_c.end());
+  gap.insert(gap.end(), o.gap.begin(), o.gap.end());
+  dgap.insert(dgap.end(), o.dgap.begin(), o.dgap.end());
+  linearized_faces += o.linearized_faces;
+  projection_failures += o.projection_failures;
+}
+
 Index ContactSurfaces::slave_local(Index global) const {
   return find_sorted(slave_nodes, global);
 }
@@ -666,15 +676,8 @@ void evaluate_contact(const ContactSurfaces& surfaces, std::span<const double> c
     merged.gap.reserve(n_gap);
     merged.dgap.reserve(n_dgap);
     for (std::size_t t = 1; t < outputs.size(); ++t) {
-      FaceLoopOutput& o = outputs[t];
-      merged.td.insert(merged.td.end(), o.td.begin(), o.td.end());
-      merged.tm.insert(merged.tm.end(), o.tm.begin(), o.tm.end());
-      merged.K_c.insert(merged.K_c.end(), o.K_c.begin(), o.K_c.end());
-      merged.gap.insert(merged.gap.end(), o.gap.begin(), o.gap.end());
-      merged.dgap.insert(merged.dgap.end(), o.dgap.begin(), o.dgap.end());
-      merged.linearized_faces += o.linearized_faces;
-      merged.projection_failures += o.projection_failures;
-      o.clear();
+      merged.append(outputs[t]);
+      outputs[t].clear();
     }
   }
   if (options.share.exchange) failure = options.share.exchange(failure, merged, g.statistics);

@@ -155,6 +155,9 @@ struct ContactWorkspace {
     Index linearized_faces = 0;
     Index projection_failures = 0;  ///< pairs of linearised faces
     void clear();
+    /// Appends `o`'s entries after this output's (faces after this output's faces) and adds
+    /// its counts.
+    void append(const ThreadOutput& o);
   };
   std::vector<ThreadOutput> threads;
   mortar::InterfacePoints points;

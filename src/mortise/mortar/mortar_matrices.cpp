@@ -158,8 +158,7 @@ MortarMatrices assemble_mortar_matrices(std::span<const FaceNodes> slave_faces,
       result.modification = fm.modification;
       result.coverage = fm.status;
       result.n = static_cast<int>(fm.A.rows());
-      for (int c = 0; c < result.n; ++c)
-        for (int r = 0; r < result.n; ++r) result.A[c * result.n + r] = fm.A(r, c);
+      Eigen::Map<Eigen::MatrixXd>(result.A, result.n, result.n) = fm.A;
       if (fm.status != FaceStatus::ok) continue;
       for (int j = 0; j < n; ++j) {
         if (!mm.has_multiplier[sl[j]]) continue;
@@ -190,10 +189,9 @@ MortarMatrices assemble_mortar_matrices(std::span<const FaceNodes> slave_faces,
   for (std::size_t k = 0; k < out.faces.size(); ++k) {
     const MortarFaceLoopOutput::Face& result = out.faces[k];
     const std::size_t f = static_cast<std::size_t>(out_first) + k;
-    FaceMatrix<double> A(result.n, result.n);
-    for (int c = 0; c < result.n; ++c)
-      for (int r = 0; r < result.n; ++r) A(r, c) = result.A[c * result.n + r];
-    mm.bases[f] = MultiplierBasis<double>{slave_faces[f].type, options.kind, A};
+    mm.bases[f] =
+        MultiplierBasis<double>{slave_faces[f].type, options.kind,
+                                Eigen::Map<const Eigen::MatrixXd>(result.A, result.n, result.n)};
     mm.face_status[f] = result.modification;
     mm.coverage[f] = result.coverage;
   }

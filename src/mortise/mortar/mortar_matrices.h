@@ -39,9 +39,15 @@ struct MortarFaceLoopOutput {
     FaceModification modification = FaceModification::unchanged;
     FaceStatus coverage = FaceStatus::uncovered;
     int n = 0;  ///< the basis coefficients A are n x n
-    double A[fem::max_face_nodes * fem::max_face_nodes] = {};
+    double A[fem::max_face_nodes * fem::max_face_nodes] = {};  ///< column-major, n x n
   };
   std::vector<Face> faces;
+  /// Appends `o` (the faces that follow this output's).
+  void append(const MortarFaceLoopOutput& o) {
+    td.insert(td.end(), o.td.begin(), o.td.end());
+    tm.insert(tm.end(), o.tm.begin(), o.tm.end());
+    faces.insert(faces.end(), o.faces.begin(), o.faces.end());
+  }
 };
 
 /// How several processes assemble one interface's matrices together: each integrates a

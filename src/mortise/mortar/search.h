@@ -29,6 +29,12 @@ struct FaceRange {
   Index last(std::size_t n_faces) const {
     return std::clamp<Index>(end, first(n_faces), static_cast<Index>(n_faces));
   }
+  /// Process `rank`'s share of `n_faces` faces among `count` processes: the rank-th of `count`
+  /// consecutive ranges of (nearly) equal size, in rank order.
+  static FaceRange share(std::size_t n_faces, int rank, int count) {
+    const long long n = static_cast<long long>(n_faces);
+    return {static_cast<Index>(n * rank / count), static_cast<Index>(n * (rank + 1) / count)};
+  }
 };
 
 struct CandidatePair {

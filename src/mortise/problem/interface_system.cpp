@@ -686,10 +686,8 @@ void InterfaceSystem::share_contact_evaluation(int rank, int count) {
   MORTISE_CHECK(count >= 1 && rank >= 0 && rank < count,
                 "internal error: process {} of {} shares the contact evaluation", rank, count);
   for (const auto& c : contacts_) {
-    const long long n = static_cast<long long>(c->surfaces().slave_faces.size());
     contact::FaceShare share;
-    share.faces = {static_cast<Index>(n * rank / count),
-                   static_cast<Index>(n * (rank + 1) / count)};
+    share.faces = mortar::FaceRange::share(c->surfaces().slave_faces.size(), rank, count);
     share.exchange = exchange_contact_faces;
     c->share_evaluation(std::move(share));
   }

@@ -184,28 +184,34 @@ struct PetscSolver::Impl {
     row_end = start[rank + 1];
   }
 
-  /// The map between the extracted entries k and M's entries p: csr_to_csc (k -> p), or, by
-  /// entry, entry_position (p -> k, -1 for entries not extracted).
-  void start_entry_map(const fem::SparseMatrix& M, std::size_t n_extracted, bool by_entry) {
-    if (by_entry) {
+  /// What an extraction keeps besides the structure: `copy` the values, with csr_to_csc
+  /// (extracted entry k -> M's entry p) to refresh them; `positions` only entry_position (p -> k,
+  /// -1 for entries not extracted), which build_distributed() turns into block positions.
+  enum class Extraction { copy, positions };
+  void start_entry_map(const fem::SparseMatrix& M, std::size_t n_extracted, Extraction e) {
+    if (e == Extraction::positions) {
       csr_to_csc = {};
       entry_position.assign(static_cast<std::size_t>(M.nonZeros()), -1);
     } else {
       csr_to_csc.assign(n_extracted, 0);
     }
   }
-  void map_entry(PetscInt k, int p, bool by_entry) {
-    if (by_entry)
+  void map_entry(PetscInt k, int p, Extraction e) {
+    if (e == Extraction::positions)
       entry_position[static_cast<std::size_t>(p)] = k;
     else
       csr_to_csc[static_cast<std::size_t>(k)] = p;
   }
+  void copy_values(const fem::SparseMatrix& M) {
+    local_values.resize(csr_to_csc.size());
+    for (std::size_t k = 0; k < csr_to_csc.size(); ++k)
+      local_values[k] = M.valuePtr()[csr_to_csc[k]];
+  }
 
   /// This process's rows of M (number_rows()) in compressed rows (local_row_ptr, local_cols with
-  /// PETSc's column numbers, local_values if `with_values`; csr_to_csc maps each entry to its
-  /// position in M's column storage), sorted in each row as PETSc stores them.
-  void extract_owned_rows(const fem::SparseMatrix& M, bool with_values = true,
-                          bool by_entry = false) {
+  /// PETSc's column numbers; with Extraction::copy local_values, and csr_to_csc mapping each
+  /// entry to its position in M's column storage), sorted in each row as PETSc stores them.
+  void extract_owned_rows(const fem::SparseMatrix& M, Extraction e = Extraction::copy) {
     const auto n = static_cast<PetscInt>(M.cols());
     const int* outer = M.outerIndexPtr();
     const int* inner = M.innerIndexPtr();
@@ -220,7 +226,7 @@ struct PetscSolver::Impl {
     for (PetscInt i = 0; i < n_local; ++i) local_row_ptr[i + 1] += local_row_ptr[i];
     const auto nnz = static_cast<std::size_t>(local_row_ptr.back());
     local_cols.assign(nnz, 0);
-    start_entry_map(M, nnz, by_entry);
+    start_entry_map(M, nnz, e);
     // The columns visited in PETSc's order, so that each row's entries come out sorted.
     std::vector<PetscInt> column_of(static_cast<std::size_t>(n));
     for (PetscInt j = 0; j < n; ++j) column_of[petsc_row[static_cast<std::size_t>(j)]] = j;
@@ -231,19 +237,16 @@ struct PetscSolver::Impl {
         if (const PetscInt i = local[inner[p]]; i >= 0) {
           const PetscInt k = next[i]++;
           local_cols[k] = jp;
-          map_entry(k, p, by_entry);
+          map_entry(k, p, e);
         }
     }
-    if (!with_values) return;
-    local_values.resize(nnz);
-    for (std::size_t k = 0; k < nnz; ++k) local_values[k] = M.valuePtr()[csr_to_csc[k]];
+    if (e == Extraction::copy) copy_values(M);
   }
 
   /// extract_owned_rows() of a symmetric M, read as its columns (row i is column i, contiguous in
   /// M's storage): a distributed assembly may complete only those (LinearSolver::
   /// set_row_ownership).
-  void extract_owned_columns(const fem::SparseMatrix& M, bool with_values = true,
-                             bool by_entry = false) {
+  void extract_owned_columns(const fem::SparseMatrix& M, Extraction e = Extraction::copy) {
     const int* outer = M.outerIndexPtr();
     const int* inner = M.innerIndexPtr();
     const auto n_local = static_cast<PetscInt>(owned_rows.size());
@@ -254,7 +257,7 @@ struct PetscSolver::Impl {
     }
     const auto nnz = static_cast<std::size_t>(local_row_ptr.back());
     local_cols.assign(nnz, 0);
-    start_entry_map(M, nnz, by_entry);
+    start_entry_map(M, nnz, e);
     std::vector<std::pair<PetscInt, int>> row;
     for (PetscInt i = 0; i < n_local; ++i) {
       const auto j = static_cast<std::size_t>(owned_rows[static_cast<std::size_t>(i)]);
@@ -262,14 +265,12 @@ struct PetscSolver::Impl {
       for (int p = outer[j]; p < outer[j + 1]; ++p)
         row.emplace_back(petsc_row[static_cast<std::size_t>(inner[p])], p);
       std::sort(row.begin(), row.end());
-      for (std::size_t e = 0; e < row.size(); ++e) {
-        local_cols[static_cast<std::size_t>(local_row_ptr[i]) + e] = row[e].first;
-        map_entry(local_row_ptr[i] + static_cast<PetscInt>(e), row[e].second, by_entry);
+      for (std::size_t r = 0; r < row.size(); ++r) {
+        local_cols[static_cast<std::size_t>(local_row_ptr[i]) + r] = row[r].first;
+        map_entry(local_row_ptr[i] + static_cast<PetscInt>(r), row[r].second, e);
       }
     }
-    if (!with_values) return;
-    local_values.resize(nnz);
-    for (std::size_t k = 0; k < nnz; ++k) local_values[k] = M.valuePtr()[csr_to_csc[k]];
+    if (e == Extraction::copy) copy_values(M);
   }
 
   /// Several processes: a distributed matrix of M's rows, this process's rows of them (whole
@@ -282,9 +283,9 @@ struct PetscSolver::Impl {
         (null_space.block_size > 1 && n % null_space.block_size == 0) ? null_space.block_size : 1;
     number_rows(n, bs);
     if (symmetric)
-      extract_owned_columns(M, false, true);
+      extract_owned_columns(M, Extraction::positions);
     else
-      extract_owned_rows(M, false, true);
+      extract_owned_rows(M, Extraction::positions);
     extracted_by_columns = symmetric;
     const PetscInt n_local = row_end - row_begin;
     destroy_matrix();

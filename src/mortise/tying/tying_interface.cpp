@@ -107,9 +107,8 @@ TyingInterface build_tying_interface(const mesh::Mesh& mesh, const TyingSpec& sp
   points_options.search = spec.search;
   mortar::MortarMatricesOptions options;
   if (spec.exchange) {
-    const long long n = static_cast<long long>(ti.slave_faces.size());
-    options.share.faces = {static_cast<Index>(n * spec.process / spec.processes),
-                           static_cast<Index>(n * (spec.process + 1) / spec.processes)};
+    options.share.faces =
+        mortar::FaceRange::share(ti.slave_faces.size(), spec.process, spec.processes);
     options.share.exchange = spec.exchange;
   }
   mortar::InterfacePoints points;
