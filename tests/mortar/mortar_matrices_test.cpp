@@ -71,6 +71,20 @@ double linear_field(const double* p) {
   return 0.3 + 1.1 * p[0] - 0.7 * p[1] + 0.4 * p[2];
 }
 
+/// Nodes per lattice row of make_interface's slave patch (slave ids start at 0, id = j * lx + i).
+int lattice_width(const Case& c) {
+  return (fem::order(c.slave) == 2 ? 2 : 1) * 3 + 1;
+}
+
+/// The slave nodes on the parameter side u = 0 (i = 0), and with `and_v` also on v = 0 (j = 0).
+std::vector<Index> side_nodes(const Interface& in, int lx, bool and_v) {
+  std::vector<Index> nodes;
+  for (const FaceNodes& f : in.slave)
+    for (int i = 0; i < f.n_nodes(); ++i)
+      if (f.nodes[i] % lx == 0 || (and_v && f.nodes[i] / lx == 0)) nodes.push_back(f.nodes[i]);
+  return nodes;
+}
+
 class MortarMatricesCase : public ::testing::TestWithParam<Case> {};
 
 TEST_P(MortarMatricesCase, SumRules) {
@@ -120,13 +134,10 @@ TEST_P(MortarMatricesCase, DualProjectionReproducesLinearFields) {
 TEST_P(MortarMatricesCase, BoundaryModification) {
   const Case c = GetParam();
   const Interface in = make_interface(c);
-  // Slave lattice nodes with i = 0 or j = 0 (parameter sides u = 0, v = 0; slave ids start at
-  // 0, id = j * lx + i) are "Dirichlet": a crossline along each side and a crosspoint.
-  const int lx = (fem::order(c.slave) == 2 ? 2 : 1) * 3 + 1;
-  std::vector<Index> constrained;
-  for (const FaceNodes& f : in.slave)
-    for (int i = 0; i < f.n_nodes(); ++i)
-      if (f.nodes[i] % lx == 0 || f.nodes[i] / lx == 0) constrained.push_back(f.nodes[i]);
+  // Slave lattice nodes with i = 0 or j = 0 are "Dirichlet": a crossline along each side and a
+  // crosspoint.
+  const int lx = lattice_width(c);
+  std::vector<Index> constrained = side_nodes(in, lx, true);
   // An interior node constrained elsewhere is NOT removed (not on the slave boundary).
   const Index interior = lx + 1;
   constrained.push_back(interior);
@@ -229,12 +240,8 @@ void expect_same_matrices(const MortarMatrices& one, const MortarMatrices& share
 TEST_P(MortarMatricesCase, SharedOverProcessesGivesTheOneProcessMatricesBitForBit) {
   const Case c = GetParam();
   const Interface in = make_interface(c);
-  const int lx = (fem::order(c.slave) == 2 ? 2 : 1) * 3 + 1;
-  std::vector<Index> constrained;
-  for (const FaceNodes& f : in.slave)
-    for (int i = 0; i < f.n_nodes(); ++i)
-      if (f.nodes[i] % lx == 0) constrained.push_back(f.nodes[i]);
-  const RemovedNodes removed = find_removed_nodes(in.slave, constrained);
+  const RemovedNodes removed =
+      find_removed_nodes(in.slave, side_nodes(in, lattice_width(c), false));
   ASSERT_FALSE(removed.nodes.empty());
   const MortarMatrices one =
       assemble_mortar_matrices(in.slave, in.master, in.x, in.points.pairs, removed.nodes, {c.kind});
