@@ -15,6 +15,11 @@ option(MORTISE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSaniti
 option(MORTISE_SANITIZE_THREAD "Build with ThreadSanitizer (clang with libomp and Archer)" OFF)
 option(MORTISE_BUILD_TESTS "Build the test suite" ON)
 option(MORTISE_BUILD_BENCH "Build the benchmarks" ON)
+# The numerical studies of the test suite (mesh-refinement rates, the Newton order, the contact
+# corpus, the examples compared across formulations and solvers, the meshio read-back): they walk
+# the code the other tests walk, on more or larger meshes. OFF in the sanitizer builds, whose
+# purpose is memory and undefined behaviour, not numbers (the release suite runs them).
+option(MORTISE_NUMERICS_TESTS "Build and register the numerical studies of the test suite" ON)
 # libFuzzer targets of the readers (fuzz/), built with clang: the library components they need
 # and the targets only (no program, no tests), instrumented with -fsanitize=fuzzer,address,undefined.
 option(MORTISE_FUZZ "Build the libFuzzer targets (clang; the preset `fuzz`)" OFF)
@@ -25,6 +30,17 @@ option(MORTISE_WITH_PETSC "Build the PETSc linear solvers (MUMPS, GAMG, hypre)" 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
   set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+endif()
+
+# LLD (Debian's lld, installed by scripts/setup.sh) links the test programs 2-3 times faster
+# than the default ld.bfd; the default linker where it is missing.
+option(MORTISE_USE_LLD "Link with LLD (-fuse-ld=lld) where the compiler accepts it" ON)
+if(MORTISE_USE_LLD)
+  include(CheckLinkerFlag)
+  check_linker_flag(CXX "-fuse-ld=lld" MORTISE_LINKER_LLD)
+  if(MORTISE_LINKER_LLD)
+    add_link_options(-fuse-ld=lld)
+  endif()
 endif()
 
 include(cmake/MortiseDependencies.cmake)

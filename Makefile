@@ -3,6 +3,7 @@
 #   make test   install what is missing, build, run the whole test suite (exit code = result)
 #   make install PREFIX=DIR   build the program and copy it to DIR/bin/mortise (default /usr/local)
 #   make fuzz   build the libFuzzer targets (clang, preset "fuzz") and run each for FUZZ_TIME s
+#   make corpus   the generated contact corpus, 200 cases (CORPUS_CASES; `make test` runs 16)
 #   make scaling   Mortise against CalculiX on the patch tests (bench/scaling_study.py; installs
 #               CalculiX by scripts/setup_bench.sh); SCALING_ARGS=--quick for small sizes only
 # CI (CI=true in the environment) builds with -Werror through the "ci" preset.
@@ -15,7 +16,7 @@ DEMO_OUT ?= results/demo
 PREFIX ?= /usr/local
 FUZZ_TIME ?= 30
 
-.PHONY: all setup configure build test demo install asan tsan fuzz bench scaling mpi-examples format clean
+.PHONY: all setup configure build test demo install asan tsan fuzz bench corpus scaling mpi-examples format clean
 
 all: build
 
@@ -42,16 +43,16 @@ install: configure
 asan: setup
 	@cmake --preset asan >/dev/null
 	@cmake --build --preset asan -j $(JOBS)
-	@# The mesh-refinement studies (Convergence) and the larger contact examples are numerics, not
-	@# memory checks: release only (the contact unit tests and the other examples run here; the
-	@# condensed/saddle-point comparison of the contact patch runs it twice). The finite-difference
-	@# checks of the contact linearisation run under ASan on linear faces and on tri6 (the quad8/
-	@# quad9 ones, 75-130 s each here, walk the same code and run in the release suite; their
-	@# exact-patch and sum-rule tests stay). The nine face choices and the hex20 variants of the
-	@# parallel and crossed edge examples: release only (the hex8 examples run here).
+	@# The numerical studies (mesh-refinement rates, the Newton order, the contact corpus, the
+	@# examples compared across formulations and solvers, meshio) are not built here
+	@# (MORTISE_NUMERICS_TESTS=OFF): numbers, not memory checks, run by the release suite. Of the
+	@# rest, release only: the larger contact examples (contact_patch, hertz, ironing), the
+	@# every-example and every-process sweeps, and the finite-difference checks of the contact
+	@# linearisation on quad8/quad9 faces (75-130 s each here; the linear and tri6 faces walk
+	@# the same code and run here, with the exact-patch and sum-rule tests).
 	@ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=$(CURDIR)/.ci/lsan.supp \
 	  UBSAN_OPTIONS=print_stacktrace=1 ctest --preset asan \
-	  -E "Convergence|HertzStudy|Example.*(contact_patch|hertz|ironing)|SameAsSaddlePoint_contact_patch|Processes.*(contact_patch|gmsh_uniaxial|uniaxial_|meshtying)|ExamplePetsc.*curved_tie|EdgeToEdgeParallel.(AnyFaceChoice|Hex20)|EdgeToEdgeCrossed.Hex20|(ContactGeometryCase|FeatureCouplingCase)\.(Linearisation|CondensedOperator)MatchesFiniteDifferences/(quad[89]|tri6_quad9)"
+	  -E "Example.*(contact_patch|hertz|ironing)|Processes.*(contact_patch|gmsh_uniaxial|uniaxial_|meshtying)|ProcessesDistributedAssembly.AnElementInverted|UnsupportedBody.EveryExampleIsAccepted|OutputFields.ContactSurfaceSeries|ContactSolve.Ironing|(ContactGeometryCase|FeatureCouplingCase)\.(Linearisation|CondensedOperator)MatchesFiniteDifferences/(quad[89]|tri6_quad9)"
 
 # ThreadSanitizer on the threaded loops (assembly, stress recovery, sparsity, mesh checks, the
 # tie condensation T^T K T, the in-place system sum), with more threads than cores; clang +
@@ -69,6 +70,13 @@ fuzz: setup
 	@cmake --preset fuzz >/dev/null
 	@cmake --build --preset fuzz -j $(JOBS)
 	@python3 scripts/fuzz_targets.py --time $(FUZZ_TIME)
+
+# The generated contact corpus (tests/integration/contact_corpus_test.cpp, docs/verification.md):
+# CORPUS_CASES random contact problems, each checked against the invariants of every run.
+CORPUS_CASES ?= 200
+corpus: configure
+	@cmake --build --preset $(PRESET) -j $(JOBS) --target integration_contact_corpus_test
+	@MORTISE_CORPUS_CASES=$(CORPUS_CASES) $(BUILD_DIR)/tests/integration_contact_corpus_test
 
 bench: build
 	@for b in build/release/bench/*_bench; do echo "== $$b"; $$b; done

@@ -11,6 +11,14 @@ target_link_libraries(mortise_test_support PUBLIC mortise_output mortise_meshio 
   mortise_gmsh PRIVATE mortise_options)
 
 file(GLOB_RECURSE MORTISE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+# The numerical studies (MORTISE_NUMERICS_TESTS): release suite only.
+set(MORTISE_NUMERICS_TEST_SOURCES convergence_test tied_convergence_test newton_rate_test
+  contact_corpus_test examples_petsc_test meshio_compat_test)
+if(NOT MORTISE_NUMERICS_TESTS)
+  foreach(name ${MORTISE_NUMERICS_TEST_SOURCES})
+    list(FILTER MORTISE_TEST_SOURCES EXCLUDE REGEX "/integration/${name}\\.cpp$")
+  endforeach()
+endif()
 
 # ThreadSanitizer builds: a deliberate race that must be reported (the run fails), so that a
 # clean run of the threaded tests is evidence.
@@ -57,7 +65,7 @@ endforeach()
 # The Hertz refinement study (examples/hertz/study.py): the contact radius error falls with every
 # refinement and the peak pressure is within 1 % of Hertz's (three meshes, about a minute).
 find_package(Python3 COMPONENTS Interpreter)
-if(Python3_Interpreter_FOUND)
+if(Python3_Interpreter_FOUND AND MORTISE_NUMERICS_TESTS)
   add_test(NAME HertzStudy.ContactRadiusErrorFalls
     COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/examples/hertz/study.py --check --no-plot
       --mortise ${PROJECT_BINARY_DIR}/bin/mortise --factors 1.6 1.25 1.0
@@ -112,7 +120,9 @@ if(Python3_Interpreter_FOUND)
         ${PROJECT_BINARY_DIR}/condensation/${case_name}_saddle_point)
     set_tests_properties(ContactCondensation.SameAsSaddlePoint_${case_name} PROPERTIES TIMEOUT 600)
   endforeach()
+endif()
 
+if(Python3_Interpreter_FOUND)
   # Mutation fuzzing of the readers through the program (scripts/fuzz.py, docs/reliability.md):
   # a fixed seed, about 300 mutated YAML, Gmsh 4.1/2.2 and Exodus inputs and the regression
   # corpus tests/data/fuzz_regressions; fails on a crash, a hang or an undocumented exit code.

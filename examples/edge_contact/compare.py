@@ -60,7 +60,7 @@ def best_rate(steps):
 def row(name, s):
     steps = s["steps"]
     first = next((st["step"] for st in steps if contact(st)["active_nodes"] > 0), None)
-    pen = max(contact(st)["max_node_penetration"] for st in steps)
+    pen = max(contact(st)["max_penetration"] for st in steps)
     c = contact(steps[-1])
     if c["line_traction_min"] is not None:
         t_min, t_max, kind = c["line_traction_min"], c["line_traction_max"], "line load"

@@ -39,3 +39,7 @@ interfaces:
 steps: {end_time: 1.0, n_steps: 12}
 solver:
   newton: {residual_rel: 1.0e-10, residual_abs: 1.0e-5}
+checks:
+  # Loads (none) and reactions balance: the contact force reaches the supports.
+  - {name: balance, quantity: equilibrium, expect: 0, abs_tol: 1.0e-10}
+  - {name: no_penetration, quantity: penetration, interface: edge, expect: 0, abs_tol: 1.0e-8}

@@ -38,7 +38,15 @@ boundary_conditions:
   - {set: cube.zmax, components: [z], value: -0.2}
 interfaces:
   - {name: edge, type: contact, slave: [cube.ymin, cube.zmin], master: plate.zmax,
-     formulation: mortar, multiplier: standard}
+     formulation: mortar, multiplier: standard,
+     # The point of this variant is its penetration (0.11 at the end, 0.22 x the cube's face
+     # size): let steps end that deep instead of cutting them back as overlapping bodies.
+     max_penetration: 0.3}
 steps: {end_time: 1.0, n_steps: 12}
 solver:
   newton: {residual_rel: 1.0e-10, residual_abs: 1.0e-5}
+checks:
+  # Loads (none) and reactions balance: the contact force reaches the supports.
+  - {name: balance, quantity: equilibrium, expect: 0, abs_tol: 1.0e-10}
+  # Classical mortar penetrates: the edge ends 0.1 to 0.15 inside the plate (README.md).
+  - {name: penetrates, quantity: penetration, interface: edge, expect: 0.125, abs_tol: 0.025}

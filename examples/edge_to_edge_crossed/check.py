@@ -5,7 +5,7 @@ degrees) and edge_to_edge_crossed_45.yaml (45 degrees) and checks, at every step
   * the normal contact force equals the reaction: slave contact force z = -(reaction z of the
     upper cube's moved face) = reaction z of the lower cube's fixed face, to 1e-8 relative;
   * slave and master contact forces balance (1e-10 relative);
-  * no slave node penetrates the other cube (max_node_penetration <= 1e-8 x element size);
+  * no slave node penetrates the other cube (max_penetration <= 1e-8 x element size);
   * contact reduces to a point: one active slave node once the edges touch;
   * Newton converges quadratically: the order from the last three residuals above round-off is
     above 1.6 (the only step with three is the first with contact, whose first iterate is not
@@ -38,7 +38,7 @@ def check(name, out, failures):
     with open(os.path.join(out, "summary.json")) as f:
         summary = json.load(f)
     with open(os.path.join(out, "globals.csv")) as f:
-        rows = list(csv.DictReader(f))
+        rows = [r for r in csv.DictReader(f) if r["step"] != "0"]  # row 0: t = 0
     if summary["status"] != "ok":
         failures.append(f"{name}: status {summary['status']}")
     first = None
@@ -54,8 +54,8 @@ def check(name, out, failures):
                             f"{-up} (upper), {low} (lower)")
         if abs(fz + c["master_contact_force"][2]) > 1e-10 * scale:
             failures.append(f"{name} step {step['step']}: slave and master forces differ")
-        if c["max_node_penetration"] > 1e-8 * H:
-            failures.append(f"{name} step {step['step']}: penetration {c['max_node_penetration']}")
+        if c["max_penetration"] > 1e-8 * H:
+            failures.append(f"{name} step {step['step']}: penetration {c['max_penetration']}")
         if c["active_nodes"] > 0:
             first = first or step["step"]
             if c["active_nodes"] != 1:

@@ -35,3 +35,9 @@ steps: {end_time: 1.0, n_steps: 20}
 
 solver:
   newton: {residual_rel: 1.0e-10, residual_abs: 1.0e-5}
+checks:
+  # Loads (none) and reactions balance: the contact force reaches the supports.
+  - {name: balance, quantity: equilibrium, expect: 0, abs_tol: 1.0e-10}
+  - {name: no_penetration, quantity: penetration, interface: edges, expect: 0, abs_tol: 1.0e-8}
+  # Crossed edges touch in one point: one slave node carries the force.
+  - {name: point_contact, quantity: active_nodes, interface: edges, expect: 1, abs_tol: 0}

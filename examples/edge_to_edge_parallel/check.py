@@ -2,7 +2,7 @@
 """Parallel edge-to-edge contact (seed 4.9.1.4): runs edge_to_edge_parallel.yaml and checks, at
 every step:
 
-  * no slave node penetrates the lower cube (max_node_penetration <= 1e-8 x element size);
+  * no slave node penetrates the lower cube (max_penetration <= 1e-8 x element size);
   * contact is along the edge only: every active slave node is a line or point node, and once
     the edges touch the inner line nodes of the slave edge (at least three) are active;
   * the line traction (line load) is the same at all active edge nodes: (max - min) <= 1e-10
@@ -109,7 +109,7 @@ def check(mortise, out, source):
     if summary["status"] != "ok":
         failures.append(f"status {summary['status']}")
     results = series(out, "results.pvd")[1:]  # [0] is the initial state
-    interface = series(out, "interface_edges.pvd")  # one per step (no initial frame)
+    interface = series(out, "interface_edges.pvd")[1:]  # [0] is the initial state, as above
     first = None
     orders, constants, spreads = [], [], []
     for step, res, ifc in zip(summary["steps"], results, interface):
@@ -117,8 +117,8 @@ def check(mortise, out, source):
         c = [i for i in step["interfaces"] if i["name"] == "edges"][0]
         if step.get("cutbacks", 0):
             failures.append(f"step {n}: {step['cutbacks']} cutbacks")
-        if c["max_node_penetration"] > 1e-8 * H:
-            failures.append(f"step {n}: penetration {c['max_node_penetration']}")
+        if c["max_penetration"] > 1e-8 * H:
+            failures.append(f"step {n}: penetration {c['max_penetration']}")
         f = c["slave_contact_force"]
         scale = max(abs(f[2]), 1.0)
         if max(abs(a + b) for a, b in zip(f, c["master_contact_force"])) > 1e-10 * scale:
@@ -135,7 +135,7 @@ def check(mortise, out, source):
             continue
         first = first or n
         a = read_vtu(ifc)
-        cls, status, lt = a["multiplier_class"], a["contact_status"], a["line_traction"]
+        cls, status, lt = a["multiplier_class"], a["active"], a["line_traction"]
         active = [k for k in range(len(cls)) if status[k] > 0.5]
         if any(cls[k] < 2 for k in active):
             failures.append(f"step {n}: surface nodes active")
@@ -164,7 +164,7 @@ def check(mortise, out, source):
     print(f"first contact step {first}, final contact force "
           f"{last['slave_contact_force'][2]:.8g}, line load {last['line_traction_max']:.8g} "
           f"(largest relative spread {max(spreads) if spreads else float('nan'):.1e}), "
-          f"max penetration {max(s['interfaces'][0]['max_node_penetration'] for s in summary['steps']):.1e}, "
+          f"max penetration {max(s['interfaces'][0]['max_penetration'] for s in summary['steps']):.1e}, "
           f"Newton order {best:.2f}, r_k+1/r_k^2 in [{min(constants):.2e}, {max(constants):.2e}]")
     if first is None:
         failures.append("no contact")

@@ -35,3 +35,10 @@ interfaces:
 steps: {end_time: 1.0, n_steps: 50}
 solver:
   newton: {residual_rel: 1.0e-10, residual_abs: 1.0e-9}
+checks:
+  # Loads (none) and reactions balance: the contact force reaches the supports.
+  - {name: balance, quantity: equilibrium, expect: 0, abs_tol: 1.0e-10}
+  - {name: no_penetration, quantity: penetration, interface: edges, expect: 0, abs_tol: 1.0e-8}
+  # Parallel edges: the same line load at every active edge node (seed 4.9.1.4).
+  - {name: constant_line_load, quantity: line_traction, component: normal, interface: edges,
+     reduction: spread, expect: 0, abs_tol: 1.0e-9}

@@ -51,3 +51,10 @@ solver:
   # residual_abs well below the 1e-5 of the other contact examples, so that every step shows
   # its last Newton iterations (round-off is about 3e-10 here).
   newton: {residual_rel: 1.0e-10, residual_abs: 1.0e-9}
+checks:
+  # Loads (none) and reactions balance: the contact force reaches the supports.
+  - {name: balance, quantity: equilibrium, expect: 0, abs_tol: 1.0e-10}
+  - {name: no_penetration, quantity: penetration, interface: edges, expect: 0, abs_tol: 1.0e-8}
+  # Parallel edges: the same line load at every active edge node (seed 4.9.1.4).
+  - {name: constant_line_load, quantity: line_traction, component: normal, interface: edges,
+     reduction: spread, expect: 0, abs_tol: 1.0e-10}

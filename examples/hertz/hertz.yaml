@@ -49,5 +49,10 @@ checks:
      expect: -2.5, rel_tol: 1.0e-4}
   - {name: peak_pressure, quantity: contact_traction, component: normal, interface: contact,
      reduction: max, expect: 11.344987023810848, rel_tol: 0.05}
-  - {name: no_penetration, quantity: normal_gap, interface: contact, reduction: min,
+  # The mortar constraint: no weighted penetration (weighted gap / D at the covered nodes).
+  - {name: no_penetration, quantity: mortar_gap, interface: contact, reduction: min,
      expect: 0, abs_tol: 1.0e-9}
+  # The nodes themselves: a faceted sphere on a plane penetrates between weighted-gap zeros by
+  # a fraction of the sagitta h^2 / (8 R) (about 3e-8 here).
+  - {name: nodal_penetration, quantity: penetration, interface: contact, expect: 0,
+     abs_tol: 1.0e-6}

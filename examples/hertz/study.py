@@ -52,10 +52,12 @@ def last_vtu(pvd):
 
 
 def fit(arrays):
-    """Least-squares fit of p^2 = p0^2 - (p0^2/a^2) r^2 over the active nodes."""
+    """Least-squares fit of p^2 = p0^2 - (p0^2/a^2) r^2 over the active nodes (`active`: the
+    nodes whose constraint is enforced; `contact_status` also marks the nodes beside them that
+    carry a share of their force on quadratic faces, whose pressures belong to no radius)."""
     rows = []
     for x, u, p, s in zip(arrays["Points"], arrays["displacement"], arrays["contact_pressure"],
-                          arrays["contact_status"]):
+                          arrays["active"]):
         if s == 1 and p > 0:
             r2 = (x[0] + u[0]) ** 2 + (x[1] + u[1]) ** 2
             rows.append((r2, p * p))

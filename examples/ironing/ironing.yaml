@@ -35,8 +35,13 @@ steps:
 solver:
   newton: {residual_rel: 1.0e-9, residual_abs: 1.0e-9}
 checks:
-  - {name: no_penetration, quantity: normal_gap, interface: contact, reduction: min,
+  # The mortar constraint (weighted gap / D at the covered nodes) and the slave nodes themselves
+  # (their distance to the roller's faces: between them the coarser roller's nodes press into
+  # the block's faces, so the nodes lie up to about 1.6e-4 below the roller).
+  - {name: no_penetration, quantity: mortar_gap, interface: contact, reduction: min,
      expect: 0, abs_tol: 1.0e-8}
+  - {name: no_nodal_penetration, quantity: penetration, interface: contact, expect: 0,
+     abs_tol: 1.0e-8}
   - {name: in_contact, quantity: active_nodes, interface: contact, expect: 20, abs_tol: 10}
   # Frictionless on a flat slave: the tangential force is round-off next to |F_z| ~ 19.
   - {name: no_friction, quantity: slave_contact_force, component: x, interface: contact,

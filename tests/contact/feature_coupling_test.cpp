@@ -767,6 +767,102 @@ void check_edge_linearisation(const Patch& p, double angle, double down, double 
       angle, static_cast<long>(rows), gap_error, feature_error, kc_error, dn_error);
 }
 
+/// A slave ridge (the make_ridges slave: two faces meeting at a downward edge along x, its
+/// nodes line nodes, its ends vertices) over a master groove: two master faces rising at slope
+/// 0.3 on either side of a valley along x (as an edge presses it into an elastic plate), the
+/// ridge `gap` above the valley floor, shifted by `dy` across it; no master edges (the valley is
+/// no feature of the master). `perturbation`: random offsets of the nodes off the ridge lines.
+Patch make_groove(double gap, double dy, double perturbation) {
+  Patch p;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> d(-perturbation, perturbation);
+  std::vector<mortar::FaceNodes> faces[2];
+  for (int side = 0; side < 2; ++side) {  // 0 slave (above), 1 master (below)
+    const Index base = static_cast<Index>(p.x.size() / 3);
+    for (int row = 0; row < 3; ++row)  // row 0: y = -1, 1: the ridge / valley, 2: y = +1
+      for (int i = 0; i < 4; ++i) {
+        const double x = -1.5 + i + (side == 1 ? 0.37 : 0.0);
+        const double y = row - 1.0 + (side == 0 ? dy : 0.0);
+        const double zz = side == 0 ? gap + (row == 1 ? 0.0 : 1.0) : (row == 1 ? 0.0 : 0.3);
+        const double off = perturbation > 0 && row != 1 ? d(rng) : 0.0;
+        p.x.insert(p.x.end(), {x + off, y + off, zz + off});
+      }
+    for (int row = 0; row < 2; ++row)
+      for (int i = 0; i < 3; ++i) {
+        mortar::FaceNodes f;
+        f.type = CellType::quad4;
+        const Index a = base + 4 * row + i;
+        f.nodes = {a, a + 1, a + 5, a + 4};
+        const Vec3 x0(&p.x[3 * f.nodes[0]]), x1(&p.x[3 * f.nodes[1]]), x3(&p.x[3 * f.nodes[3]]);
+        const Vec3 n = (x1 - x0).cross(x3 - x0);
+        if ((side == 0 && n.z() > 0) || (side == 1 && n.z() < 0)) std::swap(f.nodes[1], f.nodes[3]);
+        faces[side].push_back(f);
+      }
+  }
+  p.master_body = faces[1];
+  p.surfaces = make_contact_surfaces(faces[0], faces[1], mortar::MultiplierKind::dual, p.x);
+  ContactSurfaces& s = p.surfaces;
+  s.formulation = Formulation::point_line_surface;
+  s.node_class.assign(s.n_slave(), 1);
+  for (int i = 0; i < 3; ++i) {
+    LineSegment seg;
+    seg.nodes = {s.slave_local(4 + i), s.slave_local(5 + i), -1};
+    s.segments.push_back(seg);
+  }
+  for (int i = 0; i < 4; ++i) s.node_class[s.slave_local(4 + i)] = (i == 0 || i == 3) ? 3 : 2;
+  s.face_removed.assign(s.slave_faces.size(), 0u);
+  for (std::size_t f = 0; f < s.slave_faces.size(); ++f)
+    for (int i = 0; i < 4; ++i)
+      if (s.node_class[s.slave_local(s.slave_faces[f].nodes[i])] >= 2)
+        s.face_removed[f] |= mortar::NodeMask{1} << i;
+  return p;
+}
+
+/// The normals of the line nodes that have line rows.
+std::vector<Vec3> line_normals(const Patch& p) {
+  const ContactSurfaces& s = p.surfaces;
+  const Index ns = s.n_slave();
+  const std::vector<Vec3> z(ns, Vec3::Zero());
+  const std::vector<char> none(ns, 0);
+  const std::vector<Vec3> axes(ns, Vec3::UnitX());
+  const ContactGeometry g = evaluate_contact(s, p.x, z, none, axes, options_for(s));
+  std::vector<Vec3> out;
+  for (Index j = 0; j < ns; ++j)
+    if (s.node_class[j] == 2 && g.D_feature.row(j).nonZeros() > 0) out.push_back(g.normal[j]);
+  return out;
+}
+
+// An edge in the groove it presses into a deformable master (docs/verification.md, "Edge on an
+// elastic plate"): over the valley floor, or just below it, the two flanks are equally near, so
+// a line node's own closest master point is not unique, and its normal jumped from one flank to
+// the other (n_y = +-0.29) as the node moved across the valley by round-off; Newton cycled
+// between the two. The line nodes' normals integrate the master normal over their segments:
+// straight down over the floor, and continuous across it. (Over the floor, where the ridge lies
+// on the two master faces' common edge, the line integrals take the segment from both faces, and
+// just below it from neither: a limit of the line integration in each face's auxiliary plane,
+// open, docs/verification.md.)
+TEST(LineNormals, AreContinuousAcrossTheFloorOfAGroove) {
+  for (double gap : {0.01, 0.2}) {
+    const std::vector<Vec3> centred = line_normals(make_groove(gap, 0.0, 0.0));
+    ASSERT_EQ(centred.size(), 2u);
+    for (const Vec3& n : centred) {
+      EXPECT_NEAR(n.y(), 0.0, 1e-12) << gap;
+      EXPECT_NEAR(n.z(), -1.0, 1e-12) << gap;
+    }
+    const double dy = 1e-7;
+    const std::vector<Vec3> left = line_normals(make_groove(gap, -dy, 0.0));
+    const std::vector<Vec3> right = line_normals(make_groove(gap, dy, 0.0));
+    ASSERT_EQ(left.size(), 2u);
+    ASSERT_EQ(right.size(), 2u);
+    for (std::size_t k = 0; k < 2; ++k) EXPECT_LT((left[k] - right[k]).norm(), 1e-5) << gap;
+  }
+}
+
+// Their linearisation (gaps, normals, K_c) against central differences, on a perturbed groove.
+TEST(LineNormals, LinearisationInAGrooveMatchesFiniteDifferences) {
+  check_edge_linearisation(make_groove(0.01, 0.02, 0.02), 90.0, 0.9);
+}
+
 // The condensed operator with the crossing edge-to-edge rows (D_jk = N_k at the crossing: a row
 // that reaches the other node of its slave segment) and the line rows beside them.
 TEST_P(EdgeToEdge, CondensedOperatorMatchesFiniteDifferences) {

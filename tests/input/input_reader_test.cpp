@@ -118,6 +118,9 @@ checks:
   - {quantity: stress, component: xy, block: beam.box, reduction: max_abs, expect: 0, abs_tol: 1e-7}
   - {quantity: displacement, component: z, set: beam.zmax, expect: 0.3343, rel_tol: 1e-10}
   - {quantity: reaction, component: z, set: beam.zmin, expect: -9000, rel_tol: 1e-8}
+  - {name: nodal, quantity: stress, component: von_mises, body: beam, at: nodes, expect: 1000,
+     rel_tol: 1e-6}
+  - {name: balance, quantity: equilibrium, expect: 0, abs_tol: 1e-10}
 )";
 
 TEST(InputReader, CompleteInputRoundTripsIntoTheExpectedValues) {
@@ -224,7 +227,7 @@ TEST(InputReader, CompleteInputRoundTripsIntoTheExpectedValues) {
   EXPECT_TRUE(c.output.exodus);
   EXPECT_EQ(c.output.every, 5);
 
-  ASSERT_EQ(c.checks.size(), 4u);
+  ASSERT_EQ(c.checks.size(), 6u);
   EXPECT_EQ(c.checks[0].name, "sigma_zz");
   EXPECT_EQ(c.checks[0].quantity, CheckQuantity::stress);
   EXPECT_EQ(c.checks[0].component, CheckComponent::zz);
@@ -241,6 +244,9 @@ TEST(InputReader, CompleteInputRoundTripsIntoTheExpectedValues) {
   EXPECT_EQ(c.checks[2].at, CheckLocation::nodes);
   EXPECT_EQ(c.checks[3].quantity, CheckQuantity::reaction);
   EXPECT_EQ(c.checks[3].target_kind, CheckTargetKind::set);
+  EXPECT_EQ(c.checks[4].at, CheckLocation::nodes);  // the output's nodal stress
+  EXPECT_EQ(c.checks[5].quantity, CheckQuantity::equilibrium);
+  EXPECT_EQ(c.checks[5].target_kind, CheckTargetKind::model);
 }
 
 TEST(InputReader, TheExampleInTheDocumentationIsValid) {
@@ -328,6 +334,30 @@ TEST(InputReaderErrors, BadPredictorNamesTheKeyAndTheChoices) {
   const std::string bad = with("steps: {end_time: 1, n_steps: 2, predictor: linear}\n");
   EXPECT_THAT(error_of(bad), HasSubstr(location_of(bad, "linear") + ": 'steps.predictor': "
                                                                     "predictor must be 'none'"));
+}
+
+TEST(InputReaderErrors, TheNewCheckQuantitiesNameWhatIsWrong) {
+  // equilibrium belongs to the whole model: no target, no reduction.
+  EXPECT_THAT(error_of(with("checks:\n  - {quantity: equilibrium, body: cube, expect: 0, abs_tol: "
+                            "1}\n")),
+              HasSubstr("equilibrium is a quantity of the whole model"));
+  EXPECT_THAT(error_of(with("checks:\n  - {quantity: equilibrium, reduction: max, expect: 0, "
+                            "abs_tol: 1}\n")),
+              HasSubstr("equilibrium is already one value"));
+  // Displacement is nodal; stress may be checked at either.
+  EXPECT_THAT(error_of(with("checks:\n  - {quantity: displacement, component: x, body: cube, at: "
+                            "quadrature_points, expect: 0, abs_tol: 1}\n")),
+              HasSubstr("displacement is checked at nodes"));
+  EXPECT_EQ(error_of(with("checks:\n  - {quantity: stress, component: xx, body: cube, at: nodes, "
+                          "expect: 0, abs_tol: 1}\n")),
+            "no error");
+  // Contact quantities need a contact interface.
+  EXPECT_THAT(error_of(with("checks:\n  - {quantity: penetration, body: cube, expect: 0, abs_tol: "
+                            "1}\n")),
+              HasSubstr("a penetration check needs 'interface: <name>'"));
+  EXPECT_THAT(error_of(with("checks:\n  - {quantity: line_traction, component: normal, body: "
+                            "cube, reduction: spread, expect: 0, abs_tol: 1}\n")),
+              HasSubstr("a line_traction check needs 'interface: <name>'"));
 }
 
 TEST(InputReaderErrors, BadContactSolveNamesTheKeyAndTheChoices) {

@@ -343,7 +343,7 @@ std::size_t completed_steps(const fs::path& out) {
   return j.is_discarded() ? 0 : j["steps"].size();
 }
 
-void interrupt_a_long_run(int signal_number, int expected_exit_code) {
+void interrupt_a_long_run(int signal_number, int expected_exit_code, int n_signals = 1) {
   const fs::path dir = scratch();
   const fs::path out = dir / "out";
   // Thousands of steps: minutes if it were not interrupted.
@@ -355,7 +355,7 @@ void interrupt_a_long_run(int signal_number, int expected_exit_code) {
   while (completed_steps(out) < 2 && std::chrono::steady_clock::now() < deadline)
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   ASSERT_GE(completed_steps(out), 2u) << read(dir / "terminal.txt");
-  ASSERT_EQ(::kill(pid, signal_number), 0);
+  for (int k = 0; k < n_signals; ++k) ASSERT_EQ(::kill(pid, signal_number), 0);
   const int status = wait_for(pid, 120);
   ASSERT_NE(status, -1) << "the run did not stop";
   ASSERT_TRUE(WIFEXITED(status)) << "ended by a signal instead of exiting";
@@ -385,6 +385,11 @@ TEST(CommandLine, CtrlCStopsCleanlyAndKeepsTheCompletedSteps) {
 
 TEST(CommandLine, SigtermStopsCleanlyToo) {
   interrupt_a_long_run(SIGTERM, 143);
+}
+
+// `timeout -s TERM` signals the process and its group: two SIGTERMs at once are one request.
+TEST(CommandLine, TwoSigtermsTogetherStopCleanlyOnce) {
+  interrupt_a_long_run(SIGTERM, 143, 2);
 }
 
 TEST(CommandLine, GmshMeshesKeepTheThreadCount) {

@@ -167,8 +167,11 @@ solver:
   for (const auto& s : steps) {
     const nlohmann::json& c = contact_of(s);
     active.push_back(c["active_nodes"].get<int>());
-    // No penetration among the active nodes.
-    EXPECT_LE(c["max_penetration"].get<double>(), 1e-8) << s.dump();
+    // No penetration of the mortar constraint at the active nodes; the nodes themselves may
+    // penetrate a little where faces overlap the master's edge only partly (7.8e-5 with mortar,
+    // 1.7e-4 with point_line_surface, h = 0.25).
+    EXPECT_LE(c["max_mortar_penetration"].get<double>(), 1e-8) << s.dump();
+    EXPECT_LE(c["max_penetration"].get<double>(), 1e-3) << s.dump();
     EXPECT_GT(c["active_nodes"].get<int>(), 0) << s.dump();
   }
   // Mortar: all slave nodes in contact after the first step, and nodes that leave the master
@@ -196,7 +199,7 @@ solver:
   const output::VtuFile vtu = output::read_vtu(last);
   const output::VtuArray* u = vtu.find_point_array("displacement");
   const output::VtuArray* status = vtu.find_point_array("contact_status");
-  const output::VtuArray* gap = vtu.find_point_array("normal_gap");
+  const output::VtuArray* gap = vtu.find_point_array("mortar_gap");  // what the constraint sees
   const output::VtuArray* mclass = vtu.find_point_array("multiplier_class");
   ASSERT_TRUE(u && status && gap && mclass);
   int n_off = 0, n_on = 0;
@@ -227,9 +230,10 @@ TEST(ContactRobustness, SlaveNodesSlideOffTheMasterEdge) {
   slide_off_the_master_edge("mortar");
 }
 
-// The same with the default formulation (point_line_surface here: the slave block's rim).
+// The same with point, line and surface multipliers (the slave block's rim as line and point
+// nodes). The default, auto, is mortar here: the slave face lies on the master (issue 25).
 TEST(ContactRobustness, SlaveNodesSlideOffTheMasterEdgePointLineSurface) {
-  slide_off_the_master_edge("auto");
+  slide_off_the_master_edge("point_line_surface");
 }
 
 // The contact patch test with the lower block 10^4 times stiffer (E = 1e7): still exact.
@@ -276,6 +280,110 @@ checks:
   EXPECT_EQ(o.result.exit_code, problem::exit_ok);
   ASSERT_EQ(o.result.checks.size(), 5u);
   expect_checks_pass(o.result);
+}
+
+// Issue 25: a soft punch (E = 10, 3 x 3 x 2 hex8) pressed 0.02 into a stiff block (E = 1e5,
+// 6 x 6 x 2), its top held laterally. The default formulation must be as good as mortar on this
+// face-to-face contact: every slave node in contact and a nodal penetration (summary.json
+// max_penetration, the signed distance along the master's normal field) within 1.5 x
+// mortar's (2.5e-7). Before, `auto` chose point_line_surface for the punch's rim: only the 4
+// inner nodes were active, the rim and corners lifted by 0.66e-3 and 2.59e-3, the inner nodes
+// penetrated by 1.31e-3, and the contact pressure was a uniform 0.437 (mortar: 0.386 at the
+// corners to 0.468 at the centre).
+TEST(ContactRobustness, SoftPunchDefaultFormulationAsGoodAsMortar) {
+  const auto punch = [](const std::string& formulation) {
+    return std::string(R"(mesh:
+  - name: base
+    box: {min: [0, 0, 0], max: [2, 2, 1], divisions: [6, 6, 2], element: hex8}
+  - name: punch
+    box: {min: [0.5, 0.5, 1], max: [1.5, 1.5, 1.5], divisions: [3, 3, 2], element: hex8}
+materials:
+  stiff: {model: neo_hooke, E: 1.0e5, nu: 0.3}
+  soft: {model: neo_hooke, E: 10, nu: 0.3}
+bodies:
+  base: {blocks: [base.box], material: stiff}
+  punch: {blocks: [punch.box], material: soft}
+boundary_conditions:
+  - {set: base.zmin, components: [x, y, z], value: 0}
+  - {set: punch.zmax, components: [x, y], value: 0}
+  - {set: punch.zmax, components: [z], value: -0.02}
+interfaces:
+  - {name: contact, type: contact, slave: punch.zmin, master: base.zmax, formulation: )") +
+           formulation + R"(}
+steps: {end_time: 1.0, n_steps: 2}
+)";
+  };
+  const Outcome by_default = run_text("punch_auto", punch("auto"));
+  const Outcome by_mortar = run_text("punch_mortar", punch("mortar"));
+  for (const Outcome* o : {&by_default, &by_mortar}) {
+    ASSERT_TRUE(o->result.completed) << o->result.failure;
+    EXPECT_EQ(o->result.exit_code, problem::exit_ok);
+    ASSERT_EQ(o->summary["steps"].size(), 2u);
+  }
+  const nlohmann::json& a = contact_of(by_default.summary["steps"].back());
+  const nlohmann::json& m = contact_of(by_mortar.summary["steps"].back());
+  EXPECT_EQ(a["slave_nodes"], 16);
+  EXPECT_EQ(a["active_nodes"], 16) << a.dump();
+  EXPECT_EQ(m["active_nodes"], 16) << m.dump();
+  const double pen_a = a["max_penetration"].get<double>();
+  const double pen_m = m["max_penetration"].get<double>();
+  EXPECT_GT(pen_m, 0.0);
+  EXPECT_LT(pen_m, 1e-6);
+  EXPECT_LE(pen_a, 1.5 * pen_m) << "default " << pen_a << ", mortar " << pen_m;
+  // The pressure is not uniform (higher at the centre than at the corners) with either.
+  for (const nlohmann::json* c : {&a, &m})
+    EXPECT_LT((*c)["traction_min"].get<double>(), 0.9 * (*c)["traction_max"].get<double>())
+        << c->dump();
+}
+
+// Issue 25: examples/edge_contact with the plate elastic (its top not held): the cube's edge
+// presses a groove into the plate along the plate's diagonal. The line nodes' normals came from
+// each node's own closest master point, which is not unique in the groove (its two flanks are
+// equally near); the normal jumped between them from one iterate to the next and Newton cycled
+// (the default did not get past t = 0.122). Their normals are now integrated along the edge:
+// every step converges, without a cutback, quadratically, with the loads in balance.
+TEST(ContactRobustness, EdgePressedIntoAnElasticPlateConverges) {
+  const Outcome o = run_text("edge_elastic_plate", R"(mesh:
+  - name: cube
+    box: {min: [-1, -1, -1], max: [1, 1, 1], divisions: [4, 4, 4], element: hex8}
+    transforms:
+      - {rotate: {axis: [1, 0, 0], angle: 45}}
+      - {rotate: {axis: [0, 0, 1], angle: 45}}
+      - {translate: [0, 0, 1.4371135623730951]}
+  - name: plate
+    box: {min: [-0.75, -0.75, -0.5], max: [0.75, 0.75, 0], divisions: [6, 6, 2], element: hex8}
+materials:
+  steel: {model: neo_hooke, E: 2.25e6, nu: 0.0}
+bodies:
+  cube: {blocks: [cube.box], material: steel}
+  plate: {blocks: [plate.box], material: steel}
+boundary_conditions:
+  - {set: plate.zmin, components: [x, y, z], value: 0}
+  - {set: cube.ymax, components: [x, y], value: 0}
+  - {set: cube.zmax, components: [x, y], value: 0}
+  - {set: cube.ymax, components: [z], value: -0.2}
+  - {set: cube.zmax, components: [z], value: -0.2}
+interfaces:
+  - {name: edge, type: contact, slave: [cube.ymin, cube.zmin], master: plate.zmax}
+steps: {end_time: 1.0, n_steps: 12}
+solver:
+  newton: {residual_rel: 1.0e-10, residual_abs: 1.0e-5}
+checks:
+  - {name: balance, quantity: equilibrium, expect: 0, abs_tol: 1.0e-10}
+)");
+  ASSERT_TRUE(o.result.completed) << o.result.failure;
+  EXPECT_EQ(o.result.exit_code, problem::exit_ok);
+  ASSERT_EQ(o.summary["steps"].size(), 12u);
+  EXPECT_TRUE(o.summary["cutbacks"].empty()) << o.summary["cutbacks"].dump();
+  for (const auto& step : o.summary["steps"])
+    EXPECT_LE(step["iterations"].size(), 6u) << "step at t = " << step["time"];
+  const nlohmann::json& c = contact_of(o.summary["steps"].back());
+  EXPECT_EQ(c["formulation"], "point_line_surface");
+  EXPECT_EQ(c["active_nodes"], 3) << c.dump();
+  EXPECT_GT(c["slave_contact_force"][2].get<double>(), 2e5);
+  // Along the straight edge the line load varies by 1.5 % (4.5 % at the issue's filing).
+  const double lo = c["line_traction_min"].get<double>(), hi = c["line_traction_max"].get<double>();
+  EXPECT_LT(hi - lo, 0.03 * hi) << c.dump();
 }
 
 }  // namespace

@@ -20,29 +20,40 @@ TEST_P(Example, RunsAndPassesItsChecks) {
   run_example(GetParam(), std::nullopt);
 }
 
-// The contact patch tests leave the formulation to the default, which is point_line_surface
-// there (the slave block's rim is a feature edge): the classical mortar formulation (surface
-// multipliers everywhere) must pass the same checks.
+// The contact patch tests leave the formulation to the default, which is mortar there (the slave
+// face lies on the master), except for the swapped one (point_line_surface: the slave's rim
+// reaches beyond the master). Each must pass the same checks with the other formulation: point,
+// line and surface multipliers (the slave's rim as line and point nodes) and classical mortar.
+class ExamplePointLineSurface : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(ExamplePointLineSurface, RunsAndPassesItsChecks) {
+  run_example(GetParam(), contact::Formulation::point_line_surface);
+}
+
 class ExampleMortar : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(ExampleMortar, RunsAndPassesItsChecks) {
   run_example(GetParam(), contact::Formulation::mortar);
 }
 
-INSTANTIATE_TEST_SUITE_P(ContactPatch, ExampleMortar,
-                         ::testing::Values("contact_patch/contact_patch_hex8",
-                                           "contact_patch/contact_patch_hex8_swapped",
-                                           "contact_patch/contact_patch_hex20",
+const auto param_name = [](const ::testing::TestParamInfo<const char*>& test_info) {
+  std::string n = test_info.param;
+  for (char& c : n)
+    if (c == '/') c = '_';
+  return n;
+};
+
+// contact_patch_hex8 has its point_line_surface variant as an example input (_pls).
+INSTANTIATE_TEST_SUITE_P(ContactPatch, ExamplePointLineSurface,
+                         ::testing::Values("contact_patch/contact_patch_hex20",
                                            "contact_patch/contact_patch_hex27",
                                            "contact_patch/contact_patch_tet4",
                                            "contact_patch/contact_patch_tet10",
                                            "contact_patch/contact_patch_mixed"),
-                         [](const ::testing::TestParamInfo<const char*>& test_info) {
-                           std::string n = test_info.param;
-                           for (char& c : n)
-                             if (c == '/') c = '_';
-                           return n;
-                         });
+                         param_name);
+
+INSTANTIATE_TEST_SUITE_P(ContactPatch, ExampleMortar,
+                         ::testing::Values("contact_patch/contact_patch_hex8_swapped"), param_name);
 
 INSTANTIATE_TEST_SUITE_P(
     All, Example,
@@ -54,7 +65,7 @@ INSTANTIATE_TEST_SUITE_P(
                       "contact_patch/contact_patch_hex20", "contact_patch/contact_patch_hex27",
                       "contact_patch/contact_patch_tet4", "contact_patch/contact_patch_tet10",
                       "contact_patch/contact_patch_mixed", "contact_patch/contact_patch_hex8_pls",
-                      "contact_patch/contact_patch_hex8_pls_saddle", "hertz", "ironing"),
+                      "contact_patch/contact_patch_hex8_pls_saddle", "hertz", "ironing", "punch"),
     [](const ::testing::TestParamInfo<const char*>& test_info) {
       std::string n = test_info.param;
       for (char& c : n)

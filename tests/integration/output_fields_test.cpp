@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <map>
 #include <set>
 #include <sstream>
 #include <string>
@@ -55,36 +56,40 @@ TEST(OutputFields, PrincipalStressesOfAUniaxialBar) {
   }
 }
 
-/// The strings of a FieldData string array of a .vtu file (character codes, 0-terminated).
-std::vector<std::string> field_strings(const std::filesystem::path& vtu, const std::string& name) {
+/// The names and values of the one-value FieldData arrays of a .vtu file.
+std::map<std::string, int> field_values(const std::filesystem::path& vtu) {
   std::ifstream in(vtu);
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const auto start = text.find("<Array type=\"String\" Name=\"" + name + "\"");
-  if (start == std::string::npos) return {};
-  const auto body = text.find('>', start) + 1;
-  std::stringstream codes(text.substr(body, text.find("</Array>", body) - body));
-  std::vector<std::string> out(1);
-  for (int c; codes >> c;) {
-    if (c == 0)
-      out.emplace_back();
-    else
-      out.back() += static_cast<char>(c);
+  std::map<std::string, int> out;
+  const auto begin = text.find("<FieldData>"), end = text.find("</FieldData>");
+  if (begin == std::string::npos) return out;
+  for (auto at = text.find("Name=\"", begin); at < end; at = text.find("Name=\"", at + 1)) {
+    const auto name_end = text.find('"', at + 6);
+    const auto value = text.find('>', name_end) + 1;
+    out[text.substr(at + 6, name_end - at - 6)] = std::stoi(text.substr(value));
   }
-  out.pop_back();
   return out;
 }
 
 // Blocks and bodies carry their names: the cell fields `block` (id) and `body` (1-based) with
-// the FieldData arrays block_names ("id: name") and body_names ("k: name").
+// one-value Int32 FieldData arrays "block <id>: <name>" and "body <k>: <name>" holding the number.
 TEST(OutputFields, BlocksAndBodiesAreNamed) {
   const auto out = run_example("contact_patch", "contact_patch_tet4");
   const auto frames = output::read_pvd(out / "results.pvd");
   const auto path = out / frames.back().file;
-  EXPECT_EQ(field_strings(path, "body_names"), (std::vector<std::string>{"1: lower", "2: upper"}));
-  const std::vector<std::string> blocks = field_strings(path, "block_names");
-  ASSERT_EQ(blocks.size(), 2u);
-  EXPECT_NE(blocks[0].find("lower.box"), std::string::npos) << blocks[0];
-  EXPECT_NE(blocks[1].find("upper.box"), std::string::npos) << blocks[1];
+  const std::map<std::string, int> names = field_values(path);
+  ASSERT_EQ(names.size(), 4u);
+  EXPECT_EQ(names.at("body 1: lower"), 1);
+  EXPECT_EQ(names.at("body 2: upper"), 2);
+  int blocks = 0;
+  for (const auto& [name, id] : names)
+    if (name.rfind("block ", 0) == 0) {
+      ++blocks;
+      EXPECT_TRUE(name == fmt::format("block {}: lower.box", id) ||
+                  name == fmt::format("block {}: upper.box", id))
+          << name;
+    }
+  EXPECT_EQ(blocks, 2);
   const output::VtuFile vtu = output::read_vtu(path);
   const output::VtuArray* body = vtu.find_cell_array("body");
   ASSERT_NE(body, nullptr);
@@ -106,19 +111,23 @@ TEST(OutputFields, ContactSurfaceSeriesHoldsTheContactFields) {
   ASSERT_NE(p, nullptr);
   for (double v : p->values) EXPECT_NEAR(v, 1.0, 1e-9);
 
-  // globals.csv: a header and one row per step; at the end the contact carries 25 and the
-  // lower block's support takes the whole load, 100 (pressure 1 on its 10 x 10 top).
+  // globals.csv: a header, the reference row (step 0, t = 0) and one row per step; at the end
+  // the contact carries 25 and the lower block's support takes the whole load, 100 (pressure 1
+  // on its 10 x 10 top).
   std::ifstream csv(out / "globals.csv");
   std::vector<std::string> lines;
   for (std::string line; std::getline(csv, line);) lines.push_back(line);
-  ASSERT_EQ(lines.size(), 3u);  // header + 2 steps
+  ASSERT_EQ(lines.size(), 4u);  // header + t = 0 + 2 steps
   const auto split = [](const std::string& line) {
     std::vector<std::string> cells;
     std::stringstream ss(line);
     for (std::string cell; std::getline(ss, cell, ',');) cells.push_back(cell);
     return cells;
   };
-  const auto header = split(lines[0]), last = split(lines[2]);
+  const auto header = split(lines[0]), first = split(lines[1]), last = split(lines[3]);
+  ASSERT_EQ(header.size(), first.size());
+  EXPECT_EQ(first[0], "0");
+  EXPECT_EQ(std::stod(first[1]), 0.0);
   ASSERT_EQ(header.size(), last.size());
   const auto column = [&](const std::string& name) {
     const auto it = std::find(header.begin(), header.end(), name);
@@ -130,6 +139,12 @@ TEST(OutputFields, ContactSurfaceSeriesHoldsTheContactFields) {
   EXPECT_NEAR(column("contact_contact_master_force_z"), -25.0, 1e-8);
   EXPECT_NEAR(column("contact_contact_active"), 64.0, 0.0);
   EXPECT_NEAR(column("reaction_lower.zmin_z"), 100.0, 1e-8);
+  // Force against displacement without arithmetic: the load factor and the mean displacement of
+  // every boundary-condition set (the upper top, held laterally, moves down by 0.007996).
+  EXPECT_NEAR(column("load_factor"), 1.0, 1e-15);
+  EXPECT_NEAR(column("u_upper.zmax_x"), 0.0, 1e-15);
+  EXPECT_NEAR(column("u_upper.zmax_z"), -0.007996000001, 1e-9);
+  EXPECT_NEAR(column("load_z"), -100.0, 1e-9);  // 25 on the upper top, 75 on the free lower one
 }
 
 /// The uniaxial bar's input with `output` entries replaced (yaml-cpp edit, mesh paths kept).

@@ -60,11 +60,14 @@ int run(const fs::path& input, const fs::path& out, int processes, const std::st
 /// The example's input with solver.linear replaced (and, if `solution` is not empty, every
 /// interface's `solution`), written next to the outputs.
 fs::path with_linear_solver(const std::string& example, const std::string& linear,
-                            const fs::path& dir, const std::string& solution = "") {
+                            const fs::path& dir, const std::string& solution = "",
+                            const std::string& formulation = "") {
   YAML::Node root = YAML::LoadFile((source_dir / "examples" / example).string());
   root["solver"]["linear"] = linear;
   if (!solution.empty())
     for (YAML::Node interface : root["interfaces"]) interface["solution"] = solution;
+  if (!formulation.empty())
+    for (YAML::Node interface : root["interfaces"]) interface["formulation"] = formulation;
   const fs::path path = dir / (fs::path(example).stem().string() + "_" + linear + ".yaml");
   std::ofstream(path) << YAML::Dump(root) << '\n';
   // Mesh files are named relative to the input: copy the example's along.
@@ -184,7 +187,8 @@ void expect_pieces_match(const fs::path& serial_out, const fs::path& out, int pr
 struct Case {
   const char* example;
   const char* linear;
-  const char* solution = "";  ///< every interface's `solution`, if not empty
+  const char* solution = "";     ///< every interface's `solution`, if not empty
+  const char* formulation = "";  ///< every interface's `formulation`, if not empty
 };
 
 class Processes : public ::testing::TestWithParam<Case> {};
@@ -194,7 +198,7 @@ TEST_P(Processes, AgreeWithOneProcessAndPassTheChecks) {
   if (!have_mpirun()) GTEST_SKIP() << "no mpirun";
   const Case c = GetParam();
   const fs::path dir = scratch(fs::path(c.example).stem().string() + "_" + c.linear);
-  const fs::path input = with_linear_solver(c.example, c.linear, dir, c.solution);
+  const fs::path input = with_linear_solver(c.example, c.linear, dir, c.solution, c.formulation);
   ASSERT_EQ(run(input, dir / "np1", 1), 0) << "one process failed; log in " << dir;
   const auto reference = globals(dir / "np1");
   ASSERT_FALSE(reference.empty());
@@ -243,10 +247,13 @@ TEST_P(Processes, AgreeWithOneProcessAndPassTheChecks) {
       for (std::size_t other = 0; other < names.size(); ++other)
         if (quantity(names[other]) == quantity(names[col]))
           for (const auto& r : reference) scale = std::max(scale, std::abs(r[other]));
+      // The imbalance of loads and reactions is round-off of the forces, of Newton's last
+      // iterate and of the summation order: small on both, not equal.
+      const bool imbalance = names[col] == "imbalance";
       for (std::size_t k = 0; k < rows.size(); ++k) {
         ASSERT_EQ(rows[k].size(), reference[k].size());
         EXPECT_LE(std::abs(rows[k][col] - reference[k][col]),
-                  1e-10 * scale + 1e-13 * table_max + 1e-12)
+                  imbalance ? 1e-10 * table_max : 1e-10 * scale + 1e-13 * table_max + 1e-12)
             << processes << " processes, step row " << k << ", " << names[col];
       }
     }
@@ -405,14 +412,19 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{"meshtying_patch/meshtying_patch_hex8.yaml", "mumps", "saddle_point"},
                       Case{"contact_patch/contact_patch_hex8.yaml", "hypre"},
                       Case{"contact_patch/contact_patch_hex8.yaml", "mumps"},
-                      // FGMRES with the contact preconditioner's distributed CG + GAMG solves.
-                      Case{"contact_patch/contact_patch_hex8.yaml", "gamg"},
+                      // GMRES + GAMG on the condensed system with point, line and surface
+                      // multipliers (the default before issue 25). With mortar, the default
+                      // now, it does not converge in 1000 iterations on 2 processes (one
+                      // process: about 350).
+                      Case{"contact_patch/contact_patch_hex8.yaml", "gamg", "",
+                           "point_line_surface"},
                       Case{"contact_patch/contact_patch_hex8_pls.yaml", "mumps"},
                       Case{"contact_patch/contact_patch_hex8_pls_saddle.yaml", "mumps"}),
     [](const ::testing::TestParamInfo<Case>& param_info) {
       std::string n =
           fs::path(param_info.param.example).stem().string() + "_" + param_info.param.linear;
       if (*param_info.param.solution) n += std::string("_") + param_info.param.solution;
+      if (*param_info.param.formulation) n += std::string("_") + param_info.param.formulation;
       return n;
     });
 

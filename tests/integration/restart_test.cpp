@@ -33,7 +33,10 @@ using ::testing::Not;
 // until t = 4: the active set grows and the contact zone moves. One target time with Newton
 // limited to 4 iterations: the step to t = 4 and to t = 2 are cut back, and the run goes on in
 // steps of 1 with 2 cutbacks recorded, so the restart must continue the cutback state (a fresh
-// increment to the target would try t = 4 again).
+// increment to the target would try t = 4 again). The condensed system is factorised directly
+// (`contact_solve: direct`): the default formulation is mortar here (the slave face lies on the
+// master), and with its FGMRES solve (`contact_solve: auto`) the continued run matches only to
+// round-off (globals.csv differs in the last digits, results.exo by 5.9e-12; docs/reliability.md).
 std::string problem(const std::string& modulus = "1000", const std::string& title = "restart") {
   return "title: \"" + title +
          "\"\n"
@@ -59,7 +62,8 @@ std::string problem(const std::string& modulus = "1000", const std::string& titl
          "  - {name: contact, type: contact, slave: upper.zmin, master: lower.zmax}\n"
          "steps: {times: [4.0], max_cutbacks: 4}\n"
          "solver:\n"
-         "  newton: {max_iterations: 4, residual_rel: 1.0e-10, residual_abs: 1.0e-10}\n";
+         "  newton: {max_iterations: 4, residual_rel: 1.0e-10, residual_abs: 1.0e-10}\n"
+         "  contact_solve: direct\n";
 }
 
 nlohmann::json summary(const fs::path& dir) {

@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
+#include <cmath>
 
 #include "mortise/mortar/segment_integration.h"
 #include "test_surfaces.h"
@@ -69,6 +71,41 @@ TEST(Search, FarAwayMasterIsNotACandidate) {
   testing::append(all, testing::grid_surface(CellType::quad4, 3, 3, 0.0, 1, 0.5, true), &master);
   EXPECT_TRUE(find_candidate_pairs(slave, master, all.coordinates, {}).empty());
   EXPECT_EQ(find_candidate_pairs(slave, master, all.coordinates, {.gap = 0.6}).size(), 9u * 9u);
+}
+
+/// Distance from x to a box (0 inside).
+double box_distance(const Box3& b, const double* x) {
+  double d2 = 0.0;
+  for (int c = 0; c < 3; ++c) {
+    const double d = std::max({b.lo[c] - x[c], 0.0, x[c] - b.hi[c]});
+    d2 += d * d;
+  }
+  return std::sqrt(d2);
+}
+
+TEST(Search, NearestFacesVisitsEveryFaceInOrderOfItsBoxDistance) {
+  testing::Surface all = testing::grid_surface(CellType::tri3, 12, 9, 0.3, 5);
+  const NearestFaces nearest(all.faces, all.coordinates);
+  for (const std::array<double, 3>& x :
+       {std::array<double, 3>{0.31, 0.62, 0.2}, std::array<double, 3>{-4.0, 7.0, -30.0},
+        std::array<double, 3>{0.5, 0.5, 0.0}}) {
+    std::vector<Index> seen;
+    double last = 0.0;
+    nearest.visit(x.data(), [&](Index m, double d) {
+      EXPECT_NEAR(d, box_distance(face_box(all.faces[m], all.coordinates), x.data()), 1e-12);
+      EXPECT_GE(d, last - 1e-15) << "not in increasing order";
+      last = d;
+      seen.push_back(m);
+      return true;
+    });
+    std::sort(seen.begin(), seen.end());
+    ASSERT_EQ(seen.size(), all.faces.size());
+    for (std::size_t m = 0; m < seen.size(); ++m) EXPECT_EQ(seen[m], static_cast<Index>(m));
+    // Stopping after three visits visits three.
+    int n = 0;
+    nearest.visit(x.data(), [&](Index, double) { return ++n < 3; });
+    EXPECT_EQ(n, 3);
+  }
 }
 
 }  // namespace

@@ -5,9 +5,14 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 #include <span>
 #include <string_view>
+#include <tuple>
+#include <utility>
+#include <vector>
 
 #include "mortise/base/error.h"
 
@@ -539,6 +544,338 @@ TEST(Newton, FallsBackToFactorisingTheTangentWhenFgmresFails) {
   const NewtonResult reference = solve_chain_directly(settings, v);
   EXPECT_EQ(result.iterations.size(), reference.iterations.size());
   EXPECT_LT((u - v).norm(), 1e-12 * v.norm());
+}
+
+// Springs on a line, one dof per node at coordinate X_i. Spring s between nodes a and b carries
+// f = k e + c e^3 with the elongation e = (X_b + u_b) - (X_a + u_a) - (X_b - X_a) formed from the
+// positions, as an element forms its strains: its round-off is about eps |X| whatever u is, so
+// the residual's round-off floor is about eps k |X| (a stiff spring far from the origin has a
+// high floor). Optional ties u_a = u_b with a multiplier each (a saddle point), prescribed dofs
+// (value * t) and nodal loads (value * min(t, 1): held after t = 1).
+class Springs final : public NonlinearProblem {
+ public:
+  struct Spring {
+    Index a, b;
+    double k, c;
+  };
+  std::vector<double> X;
+  std::vector<Spring> springs;
+  std::vector<std::pair<Index, Index>> ties;
+  std::vector<std::pair<Index, double>> fixed, loads;
+  double tangent_factor = 1;  ///< != 1: an inconsistent tangent
+  /// Amplitude of a term in every force row that changes with every bit of x (as round-off
+  /// does), pseudo-random in [-noise, noise].
+  double noise = 0;
+  bool knows_coordinates = true;  ///< coordinate_scale() gives max |X|
+
+  double coordinate_scale() const override {
+    if (!knows_coordinates) return 0.0;
+    double m = 0;
+    for (double v : X) m = std::max(m, std::abs(v));
+    return m;
+  }
+
+  Index n_nodes() const { return static_cast<Index>(X.size()); }
+  Index n_dofs() const override { return n_nodes() + static_cast<Index>(ties.size()); }
+  bool tangent_is_symmetric() const override { return ties.empty(); }
+  void assemble(double t, const fem::Vector& x, fem::Vector& R, fem::SparseMatrix* K) override {
+    R.setZero(n_dofs());
+    std::vector<Eigen::Triplet<double>> tr;
+    for (Index i = 0; i < n_dofs(); ++i) tr.emplace_back(i, i, 0.0);
+    for (const Spring& s : springs) {
+      const double e = ((X[s.b] + x[s.b]) - (X[s.a] + x[s.a])) - (X[s.b] - X[s.a]);
+      const double f = s.k * e + s.c * e * e * e;
+      const double df = tangent_factor * (s.k + 3 * s.c * e * e);
+      R[s.a] -= f;
+      R[s.b] += f;
+      tr.emplace_back(s.a, s.a, df);
+      tr.emplace_back(s.b, s.b, df);
+      tr.emplace_back(s.a, s.b, -df);
+      tr.emplace_back(s.b, s.a, -df);
+    }
+    for (std::size_t j = 0; j < ties.size(); ++j) {
+      const Index m = n_nodes() + static_cast<Index>(j);
+      const auto [a, b] = ties[j];
+      R[a] += x[m];
+      R[b] -= x[m];
+      R[m] = (X[a] + x[a]) - (X[b] + x[b]);  // the gap, from the positions
+      for (const auto& [row, col, v] : {std::tuple{a, m, 1.0}, std::tuple{b, m, -1.0}}) {
+        tr.emplace_back(row, col, v);
+        tr.emplace_back(col, row, v);
+      }
+    }
+    for (const auto& [node, value] : loads) R[node] -= std::min(t, 1.0) * value;
+    if (noise > 0) {
+      std::uint64_t h = 1469598103934665603ull;  // FNV-1a over the bits of x
+      for (Index i = 0; i < x.size(); ++i) {
+        std::uint64_t bits;
+        std::memcpy(&bits, &x[i], sizeof bits);
+        h = (h ^ bits) * 1099511628211ull;
+      }
+      for (Index i = 0; i < n_nodes(); ++i) {  // the force rows
+        h = (h ^ static_cast<std::uint64_t>(i)) * 1099511628211ull;
+        R[i] += noise * (static_cast<double>(h >> 11) * 0x1.0p-52 - 1.0);
+      }
+    }
+    if (!K) return;
+    K->resize(n_dofs(), n_dofs());
+    K->setFromTriplets(tr.begin(), tr.end());
+    K->makeCompressed();
+  }
+  void prescribed(double t, PrescribedDofs& out) const override {
+    out = {};
+    for (const auto& [dof, value] : fixed) {
+      out.dofs.push_back(dof);
+      out.values.push_back(value * t);
+    }
+  }
+};
+
+/// A bar of `n` springs of stiffness (1 + i) E and cubic stiffening 1e7 (1 + i) E between nodes
+/// at X = 0, 0.1, ...: its left end held, its right end pulled 1e-4 * t (displacement-driven:
+/// R = 0 before the first correction). E = 2.1e5 is steel in MPa, 2.1e11 in Pa.
+Springs steel_bar(double E, int n = 6) {
+  Springs p;
+  for (int i = 0; i <= n; ++i) p.X.push_back(0.1 * i);
+  for (int i = 0; i < n; ++i) p.springs.push_back({i, i + 1, (1.0 + i) * E, 1e7 * (1.0 + i) * E});
+  p.fixed = {{0, 0.0}, {n, 1e-4}};
+  return p;
+}
+
+// The same model in Pa and in MPa (moduli and loads times 1e6) converges with the default
+// tolerances in the same iterations to the same displacements, by its tolerances: they refer to
+// the model's forces (the reactions), not to numbers in the user's units. Before, the absolute
+// residual_abs = 1e-10 was below the round-off floor of the model in Pa (about eps E |X| = 5e-6)
+// and the step never converged.
+TEST(Newton, SameModelInPascalAndMegapascalConvergesInTheSameIterations) {
+  std::vector<NewtonResult> results;
+  std::vector<fem::Vector> states;
+  for (const double E : {2.1e5, 2.1e11}) {
+    Springs bar = steel_bar(E);
+    fem::Vector u = fem::Vector::Zero(bar.n_dofs());
+    LinearSolver linear;
+    results.push_back(newton_solve(bar, 1.0, u, {}, linear));
+    states.push_back(u);
+    ASSERT_TRUE(results.back().converged) << "E = " << E << ": " << results.back().failure;
+    EXPECT_EQ(results.back().convergence, Convergence::tolerances) << E;
+    EXPECT_GT(results.back().iterations.size(), 3u) << "a nonlinear step";
+  }
+  EXPECT_EQ(results[0].iterations.size(), results[1].iterations.size());
+  EXPECT_LT((states[0] - states[1]).norm(), 1e-12 * states[0].norm());
+  // The force scale is the reactions' (the end forces, about E * 1e-4 / sum(1 / k_i)).
+  EXPECT_NEAR(results[1].force_scale / results[0].force_scale, 1e6, 1e-6 * 1e6);
+  EXPECT_GT(results[0].force_scale, 1.0);
+}
+
+/// Stiff springs (1e8) alternating with soft nonlinear ones (1, cubic 0.5) at coordinates up to
+/// 60, the left end held, a force of 1 at the right end: every spring carries 1. The stiff
+/// springs' forces have a round-off floor of about eps * 1e8 * 60 = 1.3e-6, far above
+/// residual_rel * F = 1e-10.
+Springs stiff_and_soft() {
+  Springs p;
+  for (int i = 0; i <= 6; ++i) p.X.push_back(50.0 + 2.0 * i);
+  for (int i = 0; i < 6; ++i)
+    p.springs.push_back(i % 2 == 0 ? Springs::Spring{i, i + 1, 1e8, 0.0}
+                                   : Springs::Spring{i, i + 1, 1.0, 0.5});
+  p.fixed = {{0, 0.0}};
+  p.loads = {{6, 1.0}};
+  return p;
+}
+
+// A residual stuck at its round-off floor above the target (the stiffness ratio 1e8 of issue 25)
+// converges at the floor, says so, and gives the exact answer to round-off. Before: 25
+// iterations at |R| ~ 1e-7 with corrections of 1e-15, then failure.
+TEST(Newton, StagnationAtTheRoundOffFloorOfTheResidualIsConvergence) {
+  Springs p = stiff_and_soft();
+  fem::Vector u = fem::Vector::Zero(p.n_dofs());
+  LinearSolver linear;
+  const NewtonResult r = newton_solve(p, 1.0, u, {}, linear);
+  ASSERT_TRUE(r.converged) << r.failure;
+  EXPECT_EQ(r.convergence, Convergence::round_off_floor);
+  const IterationRecord& last = r.iterations.back();
+  EXPECT_GT(last.residual_norm, 100 * last.residual_target) << "the floor is above the target";
+  EXPECT_NE(r.convergence_note.find("round-off floor: residual"), std::string::npos)
+      << r.convergence_note;
+  EXPECT_NE(last.note.find(r.convergence_note), std::string::npos) << "the log line shows it";
+  EXPECT_LT(r.iterations.size(), 10u);
+  EXPECT_GE(r.force_scale, 1.0);  // at least the load (and the reaction)
+  EXPECT_LT(r.force_scale, 2.0);
+  // Exact: stiff springs stretch 1e-8, soft ones e + 0.5 e^3 = 1. Each elongation is known to
+  // about eps |X| (|X| <= 62), the end displacement to six times that.
+  double e = 1;
+  for (int i = 0; i < 50; ++i) e -= (e + 0.5 * e * e * e - 1) / (1 + 1.5 * e * e);
+  const double exact = 3 * e + 3e-8;
+  EXPECT_NEAR(u[6], exact, 6 * 62 * std::numeric_limits<double>::epsilon());
+}
+
+// A tangent 1e9 times too stiff gives corrections at round-off and a residual that hardly falls,
+// far above round-off of the forces: that is no floor but a tangent that does not fit (a wrong
+// answer if accepted), and the solve fails saying so.
+TEST(Newton, AStagnationFarAboveRoundOffIsNotTakenForTheFloor) {
+  Springs p = stiff_and_soft();
+  fem::Vector u = fem::Vector::Zero(p.n_dofs());
+  LinearSolver linear;
+  ASSERT_TRUE(newton_solve(p, 1.0, u, {}, linear).converged);
+  u[5] += 0.01;  // off the solution, by a displacement that is small next to |x| (about 2.5)
+  p.tangent_factor = 1e9;
+  NewtonSettings settings;
+  settings.max_iterations = 6;
+  const NewtonResult r = newton_solve(p, 1.0, u, settings, linear);
+  EXPECT_FALSE(r.converged);
+  EXPECT_EQ(r.convergence, Convergence::none);
+  EXPECT_NE(r.failure.find("the tangent does not fit the residual"), std::string::npos)
+      << r.failure;
+}
+
+// A stress-free step (a rigid translation of a chain far from the origin, nothing loaded): the
+// forces are round-off of the coordinates, and so is the force scale; the residual cannot fall
+// below its evaluation's round-off, eps |X| K. It converges at the floor, as the model's
+// coordinate scale tells; without one it does not (the contact corpus' rigid motion before
+// contact, rotated and offset, failed so).
+TEST(Newton, AStressFreeStepConvergesAtTheRoundOffOfItsEvaluation) {
+  for (const bool knows : {true, false}) {
+    Springs p;
+    for (int i = 0; i <= 6; ++i) p.X.push_back(50.0 + 0.37 * i);
+    for (int i = 0; i < 6; ++i) p.springs.push_back({i, i + 1, 1e6, 0.0});
+    p.fixed = {{0, 0.3}, {6, 0.3}};  // both ends moved alike: a rigid translation
+    // Round-off of the forces that changes with every bit of x (about eps |X| k here, 1e-8;
+    // smaller, so that the test does not depend on how the chain's sums happen to round).
+    p.noise = 1e-9;
+    p.knows_coordinates = knows;
+    fem::Vector u = fem::Vector::Zero(p.n_dofs());
+    LinearSolver linear;
+    NewtonSettings settings;
+    settings.max_iterations = 8;
+    const NewtonResult r = newton_solve(p, 1.0, u, settings, linear);
+    if (knows) {
+      ASSERT_TRUE(r.converged) << r.failure;
+      for (int i = 0; i <= 6; ++i) EXPECT_NEAR(u[i], 0.3, 1e-12);
+    } else {
+      // The force scale is round-off too: 1e-5 of it is below the residual's round-off.
+      EXPECT_FALSE(r.converged);
+    }
+  }
+}
+
+// The saddle-point case of issue 25: a tie's multiplier (a force of 75) is known only to the
+// round-off of the forces around it (here 1e-9, 1.3e-11 of the force scale: the residual test
+// passes), above an increment tolerance of 1e-12 |x|; the correction, round-off of the solve,
+// never shrinks. It converges at the floor of the increment. Before: 25 iterations, failure.
+TEST(Newton, AnIncrementAtRoundOffOfTheSolveIsConvergenceAtTheFloor) {
+  Springs p;
+  p.X = {0, 2, 4, 4, 6, 8};  // two bars, nodes 2 and 3 coincide and are tied
+  for (Index i : {0, 1, 3, 4}) p.springs.push_back({i, i + 1, 1e6, 1e6});
+  p.ties = {{2, 3}};
+  p.fixed = {{0, 0.0}, {5, 0.0}};  // both ends held: the load is shared
+  p.loads = {{1, 300.0}};
+  p.noise = 4e-9;
+  NewtonSettings settings;
+  settings.increment_rel = 1e-12;
+  fem::Vector x = fem::Vector::Zero(p.n_dofs());
+  LinearSolver linear;
+  const NewtonResult r = newton_solve(p, 1.0, x, settings, linear);
+  ASSERT_TRUE(r.converged) << r.failure;
+  EXPECT_EQ(r.convergence, Convergence::round_off_floor);
+  EXPECT_NE(r.convergence_note.find("round-off floor: increment"), std::string::npos)
+      << r.convergence_note;
+  EXPECT_EQ(r.convergence_note.find("residual "), std::string::npos)
+      << "the residual test itself passed: " << r.convergence_note;
+  EXPECT_LE(r.iterations.back().residual_norm, r.iterations.back().residual_target);
+  EXPECT_LT(r.iterations.size(), 10u);
+  // Exact: node 1 moves u, the left spring stretches u, the three springs of the right path
+  // (in series through the tie) are compressed u / 3 each, and the two forces carry the load.
+  const auto force = [](double e) { return 1e6 * e + 1e6 * e * e * e; };
+  double u = 0;
+  for (int i = 0; i < 50; ++i)
+    u -= (force(u) + force(u / 3) - 300) / (1e6 * (1 + 3 * u * u) + 1e6 * (1 + u * u / 3) / 3);
+  EXPECT_NEAR(std::abs(x[6]), force(u / 3), 1e-8) << "the tie force";
+  EXPECT_NEAR(x[1], u, 1e-14);
+}
+
+// A hold step (loads and prescribed values as before) after a step that met its tolerances costs
+// no iteration: its first residual meets the test on the model's forces.
+TEST(Stepping, AHoldStepCostsNoIteration) {
+  Springs p = steel_bar(2.1e11);
+  p.fixed = {{0, 0.0}};
+  p.loads = {{6, 1e8}};
+  fem::Vector u = fem::Vector::Zero(p.n_dofs());
+  LinearSolver linear;
+  const SteppingResult r = run_steps(p, u, {{1.0, 2.0}, 0}, {}, linear, {});
+  ASSERT_TRUE(r.completed) << r.failure;
+  ASSERT_EQ(r.steps.size(), 2u);
+  EXPECT_EQ(r.steps[0].newton.convergence, Convergence::tolerances);
+  EXPECT_GT(r.steps[0].newton.iterations.size(), 2u);
+  EXPECT_EQ(r.steps[1].newton.iterations.size(), 1u);
+  EXPECT_EQ(r.steps[1].newton.linear_times.n_solves, 0);
+}
+
+// A failed solve names each criterion that failed, its value and target, and the key to change.
+TEST(Newton, FailureNamesTheCriterionItsTargetAndTheKeyToChange) {
+  LinearSolver linear;
+  {  // still decreasing when the iterations run out
+    Springs bar = steel_bar(2.1e5);
+    fem::Vector u = fem::Vector::Zero(bar.n_dofs());
+    NewtonSettings s;
+    s.max_iterations = 2;
+    const NewtonResult r = newton_solve(bar, 1.0, u, s, linear);
+    ASSERT_FALSE(r.converged);
+    EXPECT_EQ(r.convergence, Convergence::none);
+    for (const char* part : {"no convergence in 2 iterations: residual ", "> target ",
+                             "solver.newton.residual_rel 1e-10 x force scale",
+                             "it still decreases: raise solver.newton.max_iterations (2)"})
+      EXPECT_NE(r.failure.find(part), std::string::npos) << part << " in: " << r.failure;
+    EXPECT_EQ(r.failure.find("increment"), std::string::npos) << r.failure;
+  }
+  {  // an increment test that is not met (and residual_abs named where it sets the target)
+    Springs bar = steel_bar(2.1e5);
+    fem::Vector u = fem::Vector::Zero(bar.n_dofs());
+    NewtonSettings s;
+    s.max_iterations = 2;
+    s.residual_abs = 1e30;
+    s.increment_rel = 1e-12;
+    const NewtonResult r = newton_solve(bar, 1.0, u, s, linear);
+    ASSERT_FALSE(r.converged);
+    for (const char* part : {"increment ", "solver.newton.increment_rel 1e-12 x |x|",
+                             "raise solver.newton.increment_rel or solver.newton.increment_abs"})
+      EXPECT_NE(r.failure.find(part), std::string::npos) << part << " in: " << r.failure;
+    EXPECT_EQ(r.failure.find("residual "), std::string::npos) << r.failure;
+  }
+  {  // an inconsistent tangent: the residual no longer halves, far above round-off
+    Springs bar = steel_bar(2.1e5);
+    bar.tangent_factor = 3;
+    fem::Vector u = fem::Vector::Zero(bar.n_dofs());
+    NewtonSettings s;
+    s.max_iterations = 8;
+    s.residual_abs = 1e-3;
+    const NewtonResult r = newton_solve(bar, 1.0, u, s, linear);
+    ASSERT_FALSE(r.converged);
+    for (const char* part :
+         {"(solver.newton.residual_abs)", "it no longer decreases",
+          "raise solver.newton.residual_rel to", "the tangent may be inconsistent"})
+      EXPECT_NE(r.failure.find(part), std::string::npos) << part << " in: " << r.failure;
+  }
+  {  // an active set that keeps changing
+    struct Unsettled final : NonlinearProblem {
+      Index n_dofs() const override { return 1; }
+      bool tangent_is_symmetric() const override { return true; }
+      void assemble(double t, const fem::Vector& x, fem::Vector& R, fem::SparseMatrix* K) override {
+        R = x - fem::Vector::Constant(1, t);
+        if (K) *K = fem::SparseMatrix(fem::Vector::Ones(1).asDiagonal());
+      }
+      void prescribed(double, PrescribedDofs& out) const override { out = {}; }
+      bool state_converged() const override { return false; }
+    } problem;
+    fem::Vector x = fem::Vector::Zero(1);
+    NewtonSettings s;
+    s.max_iterations = 3;
+    const NewtonResult r = newton_solve(problem, 1.0, x, s, linear);
+    ASSERT_FALSE(r.converged);
+    EXPECT_NE(r.failure.find("no convergence in 3 iterations: the active set still changes: take "
+                             "smaller steps (steps.n_steps or steps.times) or raise "
+                             "solver.newton.max_iterations (3)"),
+              std::string::npos)
+        << r.failure;
+  }
 }
 
 }  // namespace

@@ -2,9 +2,11 @@
 
 #include "mortise/contact/feature_coupling.h"
 #include "mortise/contact/formulation.h"
+#include "mortise/contact/geometric_gap.h"
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <Eigen/LU>
 
@@ -85,10 +87,12 @@ ContactInterface::ContactInterface(const mesh::Mesh& mesh, const ContactSpec& sp
       ++n_excluded;
     }
   }
+  // Usually the rim of a slave side next to a moved face, far from the contact: a warning only
+  // if one of them ends a step behind the master side (problem/run.cpp).
   if (n_excluded > 0)
-    log::warning(
-        "contact interface '{}': {} slave node(s) have every displacement component prescribed; "
-        "they take no contact force",
+    log::info(
+        "  contact {}: {} slave node(s) have every displacement component prescribed; they take "
+        "no contact force",
         name_, n_excluded);
   setup_formulation(mesh, spec);
   c_n_ = spec.settings.c_n.value_or(spec.reference_modulus / h);
@@ -100,6 +104,14 @@ ContactInterface::ContactInterface(const mesh::Mesh& mesh, const ContactSpec& sp
     c_node_[j] = c_n_ * (c == 3 ? h * h : c == 2 ? h : 1.0);
   }
   tributary_ = tributary_areas(surfaces_, mesh.coordinates);  // reference configuration
+  {
+    // The edge transformation of quadratic faces for the nodal traction (ContactState), also
+    // where the multipliers are standard.
+    mortar::MortarMatrices numbering;
+    numbering.kind = mortar::MultiplierKind::dual;
+    numbering.slave_nodes = surfaces_.slave_nodes;
+    area_edges_ = mortar::edge_transformations(numbering, surfaces_.slave_faces);
+  }
   // D at full coverage: int Ntilde_j dA, Ntilde_v = N_v + alpha N_m at the vertices of a
   // transformed edge, Ntilde_m = (1 - 2 alpha) N_m at its mid node.
   full_D_ = tributary_;
@@ -110,6 +122,9 @@ ContactInterface::ContactInterface(const mesh::Mesh& mesh, const ContactSpec& sp
   initial_gap_ = spec.settings.initial_active_gap.value_or(1e-6 * h);
   const double radius = spec.settings.search_radius.value_or(h);
   const double max_penetration = spec.settings.max_initial_penetration.value_or(0.1 * h);
+  max_penetration_ = spec.settings.max_penetration.value_or(0.1 * h);
+  penetration_warning_ = spec.settings.penetration_warning.value_or(0.01 * h);
+  master_names_ = set_names(spec.master);
   options_.points.segment.degree =
       spec.integration_degree > 0
           ? spec.integration_degree
@@ -160,6 +175,61 @@ ContactInterface::ContactInterface(const mesh::Mesh& mesh, const ContactSpec& sp
         name_, g, mesh.coordinates[3 * g], mesh.coordinates[3 * g + 1], mesh.coordinates[3 * g + 2],
         -g0.gap[worst] / g0.D[worst], max_penetration);
   }
+  // The same with the geometric gap (any reach): a slave node behind the master side. Also where
+  // no slave node faces the master side at all (the master's outward normals point away from
+  // the slave: the wrong side of the master body was named), which alone is a warning.
+  if (!sides_face_each_other(surfaces_, mesh.coordinates, max_penetration))
+    log::warning(
+        "contact interface '{}': no slave face faces a face of the master side {} (none lies in "
+        "front of a master face whose outward normal points back at it): check that slave and "
+        "master are the sides of the two bodies that touch",
+        name_, master_names_);
+  const std::vector<GeometricGap> gaps = geometric_gaps(surfaces_, mesh.coordinates);
+  Index deepest = -1;
+  for (Index j = 0; j < ns; ++j) {
+    const double d = gaps[j].distance;
+    if (excluded_[j] || !(d < -max_penetration)) continue;
+    if (deepest < 0 || d < gaps[deepest].distance) deepest = j;
+  }
+  if (deepest >= 0)
+    fail(
+        "contact interface '{}': {}; at the start (tolerance `max_initial_penetration` = {:.4g}, "
+        "0.1 x the slave face size by default): move the bodies apart, or check that slave and "
+        "master are the sides that touch",
+        name_, behind_message(deepest, gaps[deepest], mesh.coordinates), max_penetration);
+}
+
+std::string ContactInterface::behind_message(Index j, const GeometricGap& gap,
+                                             std::span<const double> x) const {
+  const Index g = surfaces_.slave_nodes[j];
+  return fmt::format(
+      "slave node {} at ({:.6g}, {:.6g}, {:.6g}) lies {:.4g} behind the master side {} (inside "
+      "the master body: its closest master point ({:.6g}, {:.6g}, {:.6g}) has the outward normal "
+      "({:.3f}, {:.3f}, {:.3f}))",
+      g, x[3 * g], x[3 * g + 1], x[3 * g + 2], -gap.distance, master_names_, gap.point.x(),
+      gap.point.y(), gap.point.z(), gap.normal.x(), gap.normal.y(), gap.normal.z());
+}
+
+std::string ContactInterface::overlap(std::span<const double> u) const {
+  std::vector<double> x(mesh_.coordinates.size());
+  for (std::size_t i = 0; i < x.size(); ++i) x[i] = mesh_.coordinates[i] + u[i];
+  const std::vector<GeometricGap> gaps = geometric_gaps(surfaces_, x);
+  Index deepest = -1, n_behind = 0;
+  for (Index j = 0; j < n_slave(); ++j) {
+    const double d = gaps[j].distance;
+    if (!(d < -max_penetration_) || excluded_[j]) continue;
+    ++n_behind;
+    if (deepest < 0 || d < gaps[deepest].distance) deepest = j;
+  }
+  if (deepest < 0) return {};
+  return fmt::format(
+      "contact interface '{}': the bodies overlap: {} slave node(s) deeper than "
+      "`max_penetration` = {:.4g} (0.1 x the slave face size by default); the deepest, {}. They "
+      "passed through the master side within one step (the contact search reaches "
+      "`search_radius` = {:.4g} beyond the master faces per iteration): smaller steps "
+      "(steps.n_steps) or a larger search_radius let the search find the contact",
+      name_, n_behind, max_penetration_, behind_message(deepest, gaps[deepest], x),
+      options_.points.search.gap);
 }
 
 void ContactInterface::setup_formulation(const mesh::Mesh& mesh, const ContactSpec& spec) {
@@ -173,8 +243,8 @@ void ContactInterface::setup_formulation(const mesh::Mesh& mesh, const ContactSp
   if (surfaces_.formulation != Formulation::point_line_surface) {
     if (automatic)
       log::info(
-          "  contact {}: formulation auto: mortar (no feature edges off symmetry planes on the "
-          "slave surface)",
+          "  contact {}: formulation auto: mortar (no slave feature edges but on symmetry "
+          "planes or at faces lying on the master)",
           name_);
     return;
   }
@@ -184,6 +254,15 @@ void ContactInterface::setup_formulation(const mesh::Mesh& mesh, const ContactSp
       "{} master edge segments",
       name_, automatic ? "formulation auto: " : "", n[1], n[2], n[3], surfaces_.segments.size(),
       surfaces_.master_segments.size());
+}
+
+std::vector<double> ContactInterface::transformed_areas(std::vector<double> area) const {
+  const std::vector<double> plain = area;
+  for (const mortar::EdgeTransformation& e : area_edges_) {
+    for (Index v : e.vertex) area[v] += e.alpha * plain[e.mid];
+    area[e.mid] = (1.0 - 2.0 * e.alpha) * plain[e.mid];
+  }
+  return area;
 }
 
 bool ContactInterface::covered(Index j, double D) const {
@@ -797,17 +876,37 @@ void ContactInterface::reset() {
 }
 
 ContactState ContactInterface::state() const {
+  return state_of(geometry_,
+                  last_x_.empty() ? std::span<const double>(mesh_.coordinates)
+                                  : std::span<const double>(last_x_),
+                  z_, active_, true);
+}
+
+ContactState ContactInterface::reference_state() const {
   const Index ns = n_slave();
-  const ContactGeometry& g = geometry_;
+  const std::vector<Vec3> zero(ns, Vec3::Zero());
+  const std::vector<char> none(ns, 0);
+  const ContactGeometry g =
+      evaluate_contact(surfaces_, mesh_.coordinates, zero, none, axes_, options_);
+  std::vector<char> active(ns, 0);  // the first evaluation's rule
+  for (Index j = 0; j < ns; ++j)
+    active[j] = !excluded_[j] && covered(j, g.D[j]) && g.gap[j] / g.D[j] <= initial_gap_;
+  return state_of(g, mesh_.coordinates, zero, active, false);
+}
+
+ContactState ContactInterface::state_of(const ContactGeometry& g, std::span<const double> x,
+                                        std::span<const Vec3> z, std::span<const char> active_set,
+                                        bool with_forces) const {
+  const Index ns = n_slave();
   ContactState s;
   s.slave_nodes = surfaces_.slave_nodes;
-  s.multiplier = z_;
-  s.traction.assign(ns, Vec3::Zero());
+  s.multiplier.assign(z.begin(), z.end());
+  s.surface_traction.assign(ns, Vec3::Zero());
   s.slave_force.assign(ns, Vec3::Zero());
   s.weighted_gap = g.gap;
-  s.normal_gap.assign(ns, 0.0);
+  s.mortar_gap.assign(ns, 0.0);
   s.normal = g.normal;
-  s.active = active_;
+  s.active.assign(active_set.begin(), active_set.end());
   s.covered.assign(ns, 0);
   const double h = surfaces_.h;
   // Traction: (D^T z)_k / sum_j D_jk with the multiplier-space D (constant z -> constant
@@ -815,11 +914,12 @@ ContactState ContactInterface::state() const {
   std::vector<double> column(ns, 0.0);
   for (Index j = 0; j < ns; ++j)
     for (RowMatrix::InnerIterator it(g.D_matrix, j); it; ++it) {
-      s.traction[it.col()] += it.value() * z_[j];
+      s.surface_traction[it.col()] += it.value() * z[j];
       column[it.col()] += it.value();
     }
   for (Index k = 0; k < ns; ++k)
-    s.traction[k] = column[k] > 1e-10 * h * h ? Vec3(s.traction[k] / column[k]) : Vec3::Zero();
+    s.surface_traction[k] =
+        column[k] > 1e-10 * h * h ? Vec3(s.surface_traction[k] / column[k]) : Vec3::Zero();
   // Line multipliers: nodal force over the tributary length of the active line rows; point
   // multipliers: the force.
   s.multiplier_class = surfaces_.node_class;
@@ -829,48 +929,102 @@ ContactState ContactInterface::state() const {
   for (Index j = 0; j < ns; ++j) {
     const int c = surfaces_.node_class[j];
     if (c == 3) {
-      s.point_force[j] = z_[j];
-      if (surfaces_.formulation == Formulation::node_to_segment && tributary_[j] > 0)
-        s.traction[j] = z_[j] / tributary_[j];
+      s.point_force[j] = z[j];
       continue;
     }
     // Active line rows only: an inactive row (z = 0) would dilute the load at the nodes it
     // shares with active ones (the vertices at the ends of a contact edge).
-    if (c != 2 || !active_[j]) continue;
+    if (c != 2 || !active_set[j]) continue;
     for (RowMatrix::InnerIterator it(g.D_feature, j); it; ++it) {
-      s.line_traction[it.col()] += it.value() * z_[j];
+      s.line_traction[it.col()] += it.value() * z[j];
       length[it.col()] += it.value();
     }
   }
   for (Index k = 0; k < ns; ++k)
     s.line_traction[k] =
         length[k] > 1e-10 * h ? Vec3(s.line_traction[k] / length[k]) : Vec3::Zero();
-  SaddleBlocks forces;
-  saddle_blocks(forces);  // the force entries (B^T z) are what is needed here
   std::vector<Vec3> nodal(mesh_.n_nodes(), Vec3::Zero());
-  for (const auto& [dof, value] : forces.r_u) nodal[dof / 3][dof % 3] += value;
+  if (with_forces) {
+    SaddleBlocks forces;
+    saddle_blocks(forces);  // the force entries (B^T z) at the last evaluation are what is needed
+    for (const auto& [dof, value] : forces.r_u) nodal[dof / 3][dof % 3] += value;
+  }
   for (Index k = 0; k < ns; ++k) {
     // The residual carries +B^T z: the force the contact exerts is its negative.
     s.slave_force[k] = -nodal[surfaces_.slave_nodes[k]];
     s.total_slave_force += s.slave_force[k];
   }
   for (Index m : surfaces_.master_nodes) s.total_master_force -= nodal[m];
+  // One traction for every node, whatever carries its force (surface, line or point
+  // multipliers, or the modified surface functions of its neighbours): the nodal contact force
+  // over the node's tributary area that sees the master side, both with the edge
+  // transformation of quadratic faces (whose corner integrals of N are zero or negative; with
+  // Ntilde = T N a constant pressure p gives T f = p int Ntilde: p at every node). That area is
+  // the column sum of the surface rows' D, int Ntilde_k over the overlap (so a node on the rim of
+  // the master's footprint gets p, not p times its covered fraction); where no surface row
+  // reaches the node (a corner pressed alone), its whole tributary area in the current
+  // configuration. It is the traction the slave exerts on the master (the force on the slave
+  // is its negative).
+  std::vector<double> area = transformed_areas(tributary_areas(surfaces_, x));
+  for (Index k = 0; k < ns; ++k)
+    if (column[k] > 1e-10 * h * h) area[k] = column[k];
+  std::vector<Vec3> f = s.slave_force;
+  for (const mortar::EdgeTransformation& e : area_edges_) {
+    for (Index v : e.vertex) f[v] += e.alpha * s.slave_force[e.mid];
+    f[e.mid] = (1.0 - 2.0 * e.alpha) * s.slave_force[e.mid];
+  }
+  s.traction.assign(ns, Vec3::Zero());
+  s.pressure.assign(ns, 0.0);
+  s.carries_force.assign(ns, 0);
+  double largest = 0.0;
+  for (const Vec3& v : s.slave_force) largest = std::max(largest, v.norm());
+  for (Index k = 0; k < ns; ++k) {
+    if (area[k] > 1e-12 * h * h) s.traction[k] = -f[k] / area[k];
+    s.pressure[k] = s.traction[k].dot(g.normal[k]);
+    s.carries_force[k] = (active_set[k] || s.slave_force[k].norm() > 1e-12 * largest) ? 1 : 0;
+  }
   for (Index j = 0; j < ns; ++j) {
     if (covered(j, g.D[j])) {
-      s.normal_gap[j] = g.gap[j] / g.D[j];
+      s.mortar_gap[j] = g.gap[j] / g.D[j];
       s.covered[j] = 1;
     }
-    if (active_[j]) {
+    if (active_set[j]) {
       ++s.n_active;
-      s.max_penetration = std::max(s.max_penetration, -s.normal_gap[j]);
+      s.max_mortar_penetration = std::max(s.max_mortar_penetration, -s.mortar_gap[j]);
     }
     if (s.covered[j] && surfaces_.node_class[j] >= 2)
-      s.max_feature_penetration = std::max(s.max_feature_penetration, -s.normal_gap[j]);
+      s.max_feature_penetration = std::max(s.max_feature_penetration, -s.mortar_gap[j]);
   }
-  if (!last_x_.empty())
-    for (double d : signed_distances(surfaces_, last_x_, options_.points.search.gap))
-      if (std::isfinite(d)) s.max_node_penetration = std::max(s.max_node_penetration, -d);
+  s.normal_gap.assign(ns, std::numeric_limits<double>::quiet_NaN());
+  {
+    const std::vector<GeometricGap> gaps = geometric_gaps(surfaces_, x);
+    for (Index j = 0; j < ns; ++j) {
+      const double d = gaps[j].distance;
+      s.normal_gap[j] = d;
+      // A node prescribed in every direction takes no contact force: where it goes is the
+      // boundary condition's doing (reported at set-up), not a penetration the contact leaves.
+      if (!std::isfinite(d)) continue;
+      if (excluded_[j]) {
+        if (-d > s.max_prescribed_penetration) {
+          s.max_prescribed_penetration = -d;
+          s.deepest_prescribed = j;
+        }
+      } else if (-d > s.max_penetration) {
+        s.max_penetration = -d;
+        s.deepest = j;
+      }
+    }
+  }
   return s;
+}
+
+void ContactInterface::add_residual_forces(std::span<double> f) const {
+  MORTISE_CHECK(f.size() == 3 * static_cast<std::size_t>(mesh_.n_nodes()),
+                "internal error: contact forces into {} entries for {} nodes", f.size(),
+                mesh_.n_nodes());
+  SaddleBlocks forces;
+  saddle_blocks(forces);
+  for (const auto& [dof, value] : forces.r_u) f[static_cast<std::size_t>(dof)] += value;
 }
 
 // ---- Restart (issue 13): snapshot() / restore(), kept apart from the rest (merges) ------------

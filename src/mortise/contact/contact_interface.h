@@ -32,6 +32,7 @@
 
 #include "mortise/contact/contact_geometry.h"
 #include "mortise/contact/contact_settings.h"
+#include "mortise/contact/geometric_gap.h"
 #include "mortise/fem/sparsity.h"
 #include "mortise/mesh/mesh.h"
 #include "mortise/solver/constraint_solution.h"
@@ -109,28 +110,45 @@ void condensed_rows(const ContactSurfaces& s, const ContactGeometry& g,
 struct ContactState {
   std::vector<Index> slave_nodes;  ///< global
   std::vector<Vec3> multiplier;    ///< z per slave node
-  /// Surface multipliers: (D^T z)_k / sum_j D_jk, the nodal force of the surface multipliers over
-  /// the node's tributary area (constant pressure -> the pressure at every node, edge and vertex
-  /// nodes included); node_to_segment: the nodal force over the tributary area.
+  /// The traction at every slave node, whatever carries its force: its contact force over its
+  /// tributary area int Ntilde_k dA that sees the master side (the surface rows' column sum of
+  /// D; the whole area in the current configuration where no surface row reaches the node;
+  /// Ntilde: the edge-transformed basis of quadratic faces), the traction the slave exerts on the
+  /// master. A constant pressure gives it at every node, edge and vertex nodes included, for
+  /// every formulation.
   std::vector<Vec3> traction;
+  std::vector<double> pressure;     ///< traction . normal (positive in compression)
+  std::vector<char> carries_force;  ///< 1 where the node is active or takes a contact force
+  /// Surface multipliers alone: (D^T z)_k / sum_j D_jk (constant pressure -> the pressure at
+  /// every node the surface multipliers reach).
+  std::vector<Vec3> surface_traction;
   std::vector<Vec3> line_traction;  ///< line multipliers: nodal force / tributary edge length
   std::vector<Vec3> point_force;    ///< point multipliers: the nodal force (vertex nodes)
   std::vector<unsigned char> multiplier_class;  ///< MultiplierClass per slave node
-  std::vector<Vec3> slave_force;  ///< nodal contact force on the slave nodes (D^N^T z)
-  std::vector<double> weighted_gap;
-  std::vector<double> normal_gap;  ///< weighted gap / D_jj (a length; 0 if uncovered)
-  std::vector<Vec3> normal;        ///< unit nodal normal (outward from the slave body)
+  std::vector<Vec3> slave_force;     ///< nodal contact force on the slave nodes (D^N^T z)
+  std::vector<double> weighted_gap;  ///< g_j = int Phi_j g dA (what the constraint enforces)
+  std::vector<double> mortar_gap;    ///< weighted gap / D_jj (a length; 0 if uncovered)
+  /// The geometric gap (geometric_gap.h): the node's signed distance to the master surface at
+  /// its closest point, whatever the formulation enforces; NaN where the node is not over the
+  /// master side.
+  std::vector<double> normal_gap;
+  std::vector<Vec3> normal;  ///< unit nodal normal (outward from the slave body)
   std::vector<char> active;
   std::vector<char> covered;  ///< the node's D_jj is not zero (it sees the master side)
   Vec3 total_slave_force = Vec3::Zero();
   Vec3 total_master_force = Vec3::Zero();
   Index n_active = 0;
-  double max_penetration = 0;  ///< largest -normal_gap over the active nodes (>= 0)
-  /// Largest -normal_gap over the covered line and point nodes, active or not (>= 0).
+  /// The largest geometric penetration, -normal_gap over the slave nodes that can take a contact
+  /// force (not prescribed in every direction; >= 0), and the node (local slave index, -1 if none
+  /// penetrates).
+  double max_penetration = 0;
+  Index deepest = -1;
+  /// The same over the slave nodes prescribed in every direction (they take no contact force).
+  double max_prescribed_penetration = 0;
+  Index deepest_prescribed = -1;
+  double max_mortar_penetration = 0;  ///< largest -mortar_gap over the active nodes (>= 0)
+  /// Largest -mortar_gap over the covered line and point nodes, active or not (>= 0).
   double max_feature_penetration = 0;
-  /// Largest penetration of a slave NODE into the master surface (its signed distance along the
-  /// master normal at its closest point), whatever the formulation enforces (>= 0).
-  double max_node_penetration = 0;
 };
 
 class ContactInterface {
@@ -190,6 +208,17 @@ class ContactInterface {
   /// Saddle point: the blocks at the last evaluation.
   void saddle_blocks(SaddleBlocks& out) const;
 
+  /// Slave nodes that lie deeper than `max_penetration` behind the master side at
+  /// displacements u (3 per mesh node; geometric gap): empty if none, else a message naming how
+  /// many, the deepest with its position and depth, and what to change. The bodies overlap: the
+  /// step that led there has failed (InterfaceSystem::accept_step).
+  std::string overlap(std::span<const double> u) const;
+  /// A converged step whose deepest slave node lies deeper than this behind the master side is
+  /// reported (settings `penetration_warning`, default 0.01 h).
+  double penetration_warning() const { return penetration_warning_; }
+  /// "slave node N at (x, y, z) lies d behind the master side ... (its closest master point ...)".
+  std::string behind_message(Index j, const GeometricGap& gap, std::span<const double> x) const;
+
   bool active_set_changed() const { return changed_; }
   /// The last evaluation's active set: its size and the nodes that entered and left it.
   struct ActiveSetChange {
@@ -206,6 +235,13 @@ class ContactInterface {
 
   /// The state at the last evaluation, with the multipliers z.
   ContactState state() const;
+  /// The state in the reference configuration before any evaluation (no multipliers, no forces;
+  /// active where the first evaluation would make nodes active): the t = 0 frame of the output.
+  ContactState reference_state() const;
+  /// Adds what the interface adds to the structure's residual at the last evaluation's
+  /// multipliers, B^T z (D^N^T z on the slave nodes, -M^T z on the master nodes; the force the
+  /// contact exerts on a node is its negative), to `f` (3 per mesh node).
+  void add_residual_forces(std::span<double> f) const;
 
  private:
   std::string name_;
@@ -217,9 +253,20 @@ class ContactInterface {
   std::vector<double> c_node_;     ///< c_n scaled per multiplier class (units of D z / gap)
   std::vector<double> tributary_;  ///< per slave node: int N_k dA (reference), for NTS tractions
   std::vector<double> full_D_;     ///< per slave node: int Ntilde_k dA (reference): D when covered
+  /// The edge transformation of quadratic slave faces for the nodal traction (dual's, whatever
+  /// the multipliers), and the areas int N_k dA turned into int Ntilde_k dA by it.
+  std::vector<mortar::EdgeTransformation> area_edges_;
+  std::vector<double> transformed_areas(std::vector<double> area) const;
+  /// The state at geometry g, coordinates x (3 per mesh node), multipliers z and active set;
+  /// `with_forces`: the forces of the last evaluation (else zero).
+  ContactState state_of(const ContactGeometry& g, std::span<const double> x,
+                        std::span<const Vec3> z, std::span<const char> active_set,
+                        bool with_forces) const;
   /// Whether node j with D_jj = D counts as covered (contact_interface.cpp, covered_fraction).
   bool covered(Index j, double D) const;
   double initial_gap_ = 0.0;
+  double max_penetration_ = 0.0, penetration_warning_ = 0.0;
+  std::string master_names_;               ///< the master side sets, for messages
   std::vector<unsigned char> prescribed_;  ///< per slave node: prescribed components
   std::vector<Vec3> axes_;                 ///< per slave node: tangent frame reference axis
   std::vector<char> excluded_;             ///< per slave node: fully prescribed, never active

@@ -12,8 +12,9 @@ namespace mortise::contact {
 /// docs/contact.md).
 enum class Formulation : unsigned char {
   /// The default: point_line_surface where the slave surface has feature edges (edges of the
-  /// body sharper than `feature_angle`, ignoring those on symmetry planes), mortar elsewhere.
-  /// Resolved once, at set-up (configure_formulation).
+  /// body sharper than `feature_angle`), ignoring those on symmetry planes and those at slave
+  /// faces that lie on the master (face contact: their nodes are surface nodes); mortar
+  /// elsewhere. Resolved once, at set-up (configure_formulation).
   automatic,
   mortar,              ///< surface multipliers at every slave node (classical mortar)
   point_line_surface,  ///< vertex, edge and surface nodes with point, line, surface multipliers
@@ -53,9 +54,16 @@ struct ContactSettings {
   /// Candidate pairs are searched this far beyond touching (absolute length). Default: h (bodies
   /// farther apart than that count as separated at the start of an iteration).
   std::optional<double> search_radius;
-  /// An initial penetration (negative averaged gap) deeper than this is refused as bad input,
-  /// naming the node. Default: 0.1 h.
+  /// An initial penetration (negative averaged gap, or a slave node behind the master side)
+  /// deeper than this is refused as bad input, naming the node. Default: 0.1 h.
   std::optional<double> max_initial_penetration;
+  /// A step that ends with a slave node deeper than this behind the master side (its geometric
+  /// gap, geometric_gap.h) has failed: the bodies overlap (they passed through each other, or
+  /// the search missed them); it is cut back. Default: 0.1 h.
+  std::optional<double> max_penetration;
+  /// A step that ends with a slave node deeper than this behind the master side is reported
+  /// (a warning naming the node). Default: 0.01 h.
+  std::optional<double> penetration_warning;
 };
 
 }  // namespace mortise::contact

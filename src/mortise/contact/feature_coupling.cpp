@@ -256,12 +256,11 @@ std::array<Vec3, fem::max_face_nodes> master_normals_of(const mortar::FaceNodes&
   return out;
 }
 
-/// Frame derivative blocks of the unit normal n (AD over `vars`) per global node.
-void frame_derivatives(const V3<AD>& n, const Variables& vars, const TangentFrame& frame,
-                       std::vector<ContactGeometry::FrameDerivative>& out) {
+/// Frame derivative blocks per global node from the derivative rows of a vector v (row r: dv_r
+/// / d global dof), with dn = P dv (P: d n / d v; the identity where v is the unit normal).
+void frame_blocks(const std::array<SparseRow, 3>& rows, const Mat3& P, const TangentFrame& frame,
+                  std::vector<ContactGeometry::FrameDerivative>& out) {
   out.clear();
-  std::array<SparseRow, 3> rows;
-  for (int r = 0; r < 3; ++r) vars.add(n[r], 1.0, rows[r]);
   std::vector<std::pair<Index, Mat3>> blocks;
   for (int r = 0; r < 3; ++r)
     for (std::size_t k = 0; k < rows[r].dof.size(); ++k) {
@@ -275,8 +274,18 @@ void frame_derivatives(const V3<AD>& n, const Variables& vars, const TangentFram
       }
       it->second(r, c) += rows[r].value[k];
     }
-  for (const auto& [node, block] : blocks)
-    out.push_back({node, block, frame.dt1_dn * block, frame.dt2_dn * block});
+  for (const auto& [node, dv] : blocks) {
+    const Mat3 dn = P * dv;
+    out.push_back({node, dn, frame.dt1_dn * dn, frame.dt2_dn * dn});
+  }
+}
+
+/// Frame derivative blocks of the unit normal n (AD over `vars`) per global node.
+void frame_derivatives(const V3<AD>& n, const Variables& vars, const TangentFrame& frame,
+                       std::vector<ContactGeometry::FrameDerivative>& out) {
+  std::array<SparseRow, 3> rows;
+  for (int r = 0; r < 3; ++r) vars.add(n[r], 1.0, rows[r]);
+  frame_blocks(rows, Mat3::Identity(), frame, out);
 }
 
 // --- line-to-segment ------------------------------------------------------------------------
@@ -287,6 +296,8 @@ struct LinePair {
   Eigen::Matrix<T, 3, 3> Q;
   Eigen::Matrix<T, 3, fem::max_face_nodes> R;
   Eigen::Matrix<T, 3, 1> S;
+  /// int N_j n_master ds per segment node j (row j): the line nodes' normals (line_normals).
+  Eigen::Matrix<T, 3, 3> Nn;
   double covered = 0.0;  ///< covered parameter length (of 2)
 };
 
@@ -300,6 +311,7 @@ bool integrate_line_pair(int n_e, const std::array<V3<T>, 3>& x_s, const mortar:
   out.Q.setZero();
   out.R.setZero();
   out.S.setZero();
+  out.Nn.setZero();
   out.covered = 0.0;
   // Auxiliary plane of the master face.
   double c0[2];
@@ -423,6 +435,7 @@ bool integrate_line_pair(int n_e, const std::array<V3<T>, 3>& x_s, const mortar:
         for (int k = 0; k < n_e; ++k) out.Q(j, k) += wN * N[k];
         for (int l = 0; l < n_m; ++l) out.R(j, l) += wN * Nm[l];
         out.S(j) += wN * gap;
+        for (int c = 0; c < 3; ++c) out.Nn(j, c) += wN * nm[c];
       }
     }
   }
@@ -1380,6 +1393,19 @@ void add_feature_couplings(const ContactSurfaces& surfaces, std::span<const doub
   }
   LinePair<double> pair_d;
   LinePair<AD> pair_ad;
+  // The line nodes' normals: -normalise(v_j), v_j = sum over the node's segments and the master
+  // faces they cross of int N_j n_master ds (n_master the smooth master normal field at the
+  // points' projections). A node's own closest master point is not unique where it lies in a
+  // groove it presses into a deformable master (its two flanks are equally near): its normal
+  // jumped between them from one Newton iterate to the next (docs/verification.md, "Edge on an
+  // elastic plate"); the integral over the node's support is smooth there, and on a flat master
+  // it is the master's normal, as before.
+  std::vector<Vec3> line_normal(ns, Vec3::Zero());
+  std::vector<std::array<SparseRow, 3>> line_normal_rows(ns);
+  std::vector<char> line_normal_linearised(ns, 0);
+  const auto takes_line_normal = [&](Index jl) {
+    return surfaces.node_class[jl] == 2 && crossing[jl].segment < 0;
+  };
   for (std::size_t s = 0; s < surfaces.segments.size(); ++s) {
     if (parallel[s]) continue;  // integrated along the master edge (add_edge_couplings)
     const LineSegment& seg = surfaces.segments[s];
@@ -1415,10 +1441,13 @@ void add_feature_couplings(const ContactSurfaces& surfaces, std::span<const doub
       for (int l = 0; l < n_m; ++l) vars.nodes[n_e + l] = vars.normal_nodes[l] = mf.nodes[l];
       vars.n_nodes = n_e + n_m;
       vars.n_normals = n_m;
-      const auto accumulate_values = [&](const auto& Q, const auto& R, const auto& S) {
+      const auto accumulate_values = [&](const auto& Q, const auto& R, const auto& S,
+                                         const auto& Nn) {
         for (int j = 0; j < n_e; ++j) {
           const Index jl = seg.nodes[j];
           if (surfaces.node_class[jl] == 3 || crossing[jl].segment >= 0) continue;
+          if (takes_line_normal(jl))
+            for (int c = 0; c < 3; ++c) line_normal[jl][c] += value_of(Nn(j, c));
           double gap = 0.0;
           for (int i = 0; i < n_e; ++i) gap += A(j, i) * value_of(S(i));
           g.gap[jl] += gap;
@@ -1442,7 +1471,7 @@ void add_feature_couplings(const ContactSurfaces& surfaces, std::span<const doub
                                  options.line_points, pair_d))
           continue;
         if (pair_d.covered < 2.0 * options.sliver_fraction) continue;
-        accumulate_values(pair_d.Q, pair_d.R, pair_d.S);
+        accumulate_values(pair_d.Q, pair_d.R, pair_d.S, pair_d.Nn);
         continue;
       }
       const int n_d = vars.n_variables();
@@ -1455,10 +1484,14 @@ void add_feature_couplings(const ContactSurfaces& surfaces, std::span<const doub
                                options.line_points, pair_ad))
         continue;
       if (pair_ad.covered < 2.0 * options.sliver_fraction) continue;
-      accumulate_values(pair_ad.Q, pair_ad.R, pair_ad.S);
+      accumulate_values(pair_ad.Q, pair_ad.R, pair_ad.S, pair_ad.Nn);
       for (int j = 0; j < n_e; ++j) {
         const Index jl = seg.nodes[j];
         if (surfaces.node_class[jl] == 3 || crossing[jl].segment >= 0) continue;
+        if (takes_line_normal(jl)) {
+          line_normal_linearised[jl] = 1;
+          for (int c = 0; c < 3; ++c) vars.add(pair_ad.Nn(j, c), 1.0, line_normal_rows[jl][c]);
+        }
         // Gap row.
         if (linearize[jl]) {
           AD gap(0.0);
@@ -1479,6 +1512,18 @@ void add_feature_couplings(const ContactSurfaces& surfaces, std::span<const doub
         }
       }
     }
+  }
+  for (Index j = 0; j < ns; ++j) {
+    const double length = line_normal[j].norm();
+    if (!takes_line_normal(j) || !(length > 0.0)) continue;  // else: its closest point's
+    const Vec3 n = -line_normal[j] / length;
+    g.normal[j] = n;
+    g.frame[j] = tangent_frame(n, reference_axes[j]);
+    g.dframe[j].clear();
+    if (!line_normal_linearised[j]) continue;
+    // dn = -(I - n n^T) / |v| dv.
+    const Mat3 P = -(Mat3::Identity() - n * n.transpose()) / length;
+    frame_blocks(line_normal_rows[j], P, g.frame[j], g.dframe[j]);
   }
   if (!surfaces.master_segments.empty())
     add_edge_couplings(surfaces, coordinates, z, linearize, reference_axes, options, master_normals,
@@ -1508,36 +1553,6 @@ std::vector<std::pair<Index, Index>> across_ridge_pairs(const ContactSurfaces& s
   }
   std::sort(out.begin(), out.end());
   out.erase(std::unique(out.begin(), out.end()), out.end());
-  return out;
-}
-
-}  // namespace mortise::contact
-
-namespace mortise::contact {
-
-std::vector<double> signed_distances(const ContactSurfaces& surfaces,
-                                     std::span<const double> coordinates, double radius) {
-  const Index ns = surfaces.n_slave();
-  std::vector<double> out(ns, std::numeric_limits<double>::quiet_NaN());
-  std::vector<mortar::FaceNodes> queries;
-  queries.reserve(ns);
-  for (Index j = 0; j < ns; ++j)
-    queries.push_back(box_face(std::span<const Index>(&surfaces.slave_nodes[j], 1)));
-  const Candidates candidates = search(queries, surfaces.master_faces, coordinates, radius);
-  const mortar::NodalNormals normals = mortar::nodal_normals(surfaces.master_faces, coordinates);
-  for (Index j = 0; j < ns; ++j) {
-    const Vec3 x = Eigen::Map<const Vec3>(&coordinates[3 * surfaces.slave_nodes[j]]);
-    const MasterPoint mp =
-        nearest_master_point(surfaces.master_faces, candidates.of(j), coordinates, x);
-    if (mp.face < 0 || !mp.inside) continue;
-    const mortar::FaceNodes& mf = surfaces.master_faces[mp.face];
-    const mortar::Face<double> face = mortar::gather_face(mf, coordinates);
-    std::array<double, fem::max_face_nodes> N{};
-    fem::shape_values(mf.type, mp.xi, N.data());
-    const std::array<Vec3, fem::max_face_nodes> mn = master_normals_of(mf, normals);
-    const Vec3 n = interpolated_normal(std::span<const Vec3>(mn.data(), mf.n_nodes()), N.data());
-    out[j] = n.dot(x - mortar::face_point(face, mp.xi));
-  }
   return out;
 }
 

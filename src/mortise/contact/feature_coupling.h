@@ -14,7 +14,10 @@
 //    dual (or standard) multiplier basis of the segment; the multiplier is a line load. Vertex
 //    nodes at a segment's end carry no line multiplier: their 1D functions are given to the
 //    segment's other nodes (the modification of boundary_modification.h, in 1D).
-//    The nodal normal of an edge node is -n_master at its own closest master point.
+//    The nodal normal of an edge node is -normalise(sum int N_j n_master ds) over its segments
+//    and the master faces they cross (smooth where the node's own closest master point is not
+//    unique: an edge in the groove it presses into a deformable master); -n_master at its own
+//    closest master point where no segment of it is covered.
 //
 // Everything is evaluated at the current configuration with its complete linearisation by AD
 // (per slave node or segment and master face: the closest-point projections, the clip points,
@@ -43,12 +46,6 @@ struct MasterPoint {
 MasterPoint nearest_master_point(std::span<const mortar::FaceNodes> master_faces,
                                  std::span<const Index> candidates,
                                  std::span<const double> coordinates, const Vec3& x);
-
-/// Per slave node: the signed distance to the master surface along its (smooth, averaged) master
-/// normal at the closest point, positive outside; NaN where the node sees no master face within
-/// `radius`. A formulation-independent measure of penetration (summary.json, docs/contact.md).
-std::vector<double> signed_distances(const ContactSurfaces& surfaces,
-                                     std::span<const double> coordinates, double radius);
 
 /// Edge-to-edge contact of nearly parallel edges (a slave feature segment integrated along a
 /// master ridge): the (slave face, master face) pairs, sorted, that the surface part must not

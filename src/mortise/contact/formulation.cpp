@@ -1,12 +1,16 @@
 #include "mortise/contact/formulation.h"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <unordered_map>
 #include <vector>
 
 #include "mortise/base/log.h"
 #include "mortise/mesh/topology.h"
+#include "mortise/mortar/face.h"
+#include "mortise/mortar/projection.h"
+#include "mortise/mortar/search.h"
 
 namespace mortise::contact {
 
@@ -79,6 +83,97 @@ FaceTargets assign_face_targets(ContactSurfaces& s, std::span<const double> coor
   return out;
 }
 
+namespace {
+
+/// Reference centroid of a face (parameter space).
+void centroid(fem::CellType t, double* xi) {
+  const double c = fem::shape(t) == fem::Shape::triangle ? 1.0 / 3.0 : 0.0;
+  xi[0] = xi[1] = c;
+}
+
+bool inside_reference(fem::CellType t, const double* xi, double tolerance) {
+  if (fem::shape(t) == fem::Shape::triangle)
+    return xi[0] >= -tolerance && xi[1] >= -tolerance && xi[0] + xi[1] <= 1.0 + tolerance;
+  return std::abs(xi[0]) <= 1.0 + tolerance && std::abs(xi[1]) <= 1.0 + tolerance;
+}
+
+/// The ray x + t d, t >= t_min, crosses the box (slab test).
+bool ray_crosses_box(const Vec3& x, const Vec3& d, double t_min, const mortar::Box3& box) {
+  double lo = t_min, hi = std::numeric_limits<double>::infinity();
+  for (int c = 0; c < 3; ++c) {
+    if (std::abs(d[c]) < 1e-300) {
+      if (x[c] < box.lo[c] || x[c] > box.hi[c]) return false;
+      continue;
+    }
+    double a = (box.lo[c] - x[c]) / d[c], b = (box.hi[c] - x[c]) / d[c];
+    if (a > b) std::swap(a, b);
+    lo = std::max(lo, a);
+    hi = std::min(hi, b);
+    if (lo > hi) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+std::vector<char> faces_on_master(const ContactSurfaces& s, std::span<const double> coordinates,
+                                  std::span<const char> which) {
+  // The opposition the edge-to-edge couplings accept as "face to face" (feature_coupling.cpp).
+  constexpr double parallel_cosine = 0.9537169507482269;  // cos(17.5 degrees)
+  constexpr double facing_cosine = 0.3;                   // the surface pairs' filter
+  const std::size_t n_faces = s.slave_faces.size();
+  std::vector<char> on(n_faces, 0);
+  std::vector<mortar::Box3> boxes(s.master_faces.size());
+  for (std::size_t m = 0; m < s.master_faces.size(); ++m) {
+    boxes[m] = mortar::face_box(s.master_faces[m], coordinates);
+    // A flat face has a box of zero thickness: enlarge by a little of its extent.
+    double extent = 0;
+    for (int c = 0; c < 3; ++c) extent = std::max(extent, boxes[m].hi[c] - boxes[m].lo[c]);
+    for (int c = 0; c < 3; ++c) {
+      boxes[m].lo[c] -= 1e-6 * extent;
+      boxes[m].hi[c] += 1e-6 * extent;
+    }
+  }
+  const mortar::NearestFaces tree(s.master_faces, coordinates);
+  for (std::size_t f = 0; f < n_faces; ++f) {
+    if (!which.empty() && !which[f]) continue;
+    const mortar::Face<double> face = mortar::gather_face(s.slave_faces[f], coordinates);
+    double xi[2];
+    centroid(face.type, xi);
+    const Vec3 x = mortar::face_point(face, xi);
+    const Vec3 n = mortar::face_unit_normal(face, xi);
+    double size = 0;
+    for (int i = 0; i < face.n_nodes(); ++i) size = std::max(size, (face.x[i] - x).norm());
+    const double behind = -0.2 * size;  // 0.1 x the face's diameter
+    double nearest = std::numeric_limits<double>::infinity();
+    double opposition = 0;  // n_s . n_m at the nearest hit
+    // Master faces nearest first (R-tree): a hit at ray parameter t lies at distance |t| from x,
+    // so faces whose box is farther than the nearest hit (or than `behind`) cannot give a nearer
+    // one; without a hit among the nearest `search_limit` faces the face lies on no master face.
+    constexpr int search_limit = 64;
+    int visited = 0;
+    tree.visit(x.data(), [&](Index m, double box_distance) {
+      if (box_distance > std::max(nearest, -behind)) return false;
+      if (!std::isfinite(nearest) && ++visited > search_limit) return false;
+      if (!ray_crosses_box(x, n, behind, boxes[m])) return true;
+      const mortar::Face<double> master = mortar::gather_face(s.master_faces[m], coordinates);
+      double eta[2];
+      centroid(master.type, eta);
+      double t = 0;
+      if (mortar::project_along(master, x, n, eta, t) != mortar::ProjectionStatus::converged)
+        return true;
+      if (t < behind || t >= nearest || !inside_reference(master.type, eta, 1e-8)) return true;
+      const double c = n.dot(mortar::face_unit_normal(master, eta));
+      if (c > -facing_cosine) return true;  // seen from behind or edge-on: not a partner
+      nearest = t;
+      opposition = c;
+      return true;
+    });
+    on[f] = std::isfinite(nearest) && opposition <= -parallel_cosine;
+  }
+  return on;
+}
+
 std::vector<std::vector<mortar::FaceNodes>> ridge_faces(const mesh::SurfaceFeatures& features) {
   const std::vector<mesh::FeatureEdge>& edges = features.edges;
   std::unordered_map<Index, std::vector<std::size_t>> at_node;  // end node -> segments
@@ -124,8 +219,41 @@ void configure_formulation(ContactSurfaces& s, const mesh::Mesh& mesh, Formulati
   }
   s.node_class.assign(ns, static_cast<unsigned char>(MultiplierClass::surface));
   if (formulation == Formulation::mortar) return;
-  const mesh::SurfaceFeatures slave = mesh::detect_features(mesh, s.slave_faces, features);
+  mesh::SurfaceFeatures slave = mesh::detect_features(mesh, s.slave_faces, features);
   if (formulation == Formulation::automatic) {
+    // The rim of a slave face that lies on the master is where the contact zone ends, not an
+    // edge that touches the master: its nodes become surface nodes (docs/contact.md). Only the
+    // faces with a node on a feature edge are tested.
+    std::vector<char> beside_feature(s.slave_faces.size(), 0);
+    for (std::size_t f = 0; f < s.slave_faces.size(); ++f)
+      for (const Index node : s.slave_faces[f].node_ids())
+        if (slave.class_of(node) == mesh::NodeClass::edge ||
+            slave.class_of(node) == mesh::NodeClass::vertex)
+          beside_feature[f] = 1;
+    const std::vector<char> on = faces_on_master(s, mesh.coordinates, beside_feature);
+    const auto n_on = std::count(on.begin(), on.end(), 1);
+    if (n_on > 0) {
+      std::vector<Index> named = features.vertex_nodes;
+      named.insert(named.end(), features.edge_nodes.begin(), features.edge_nodes.end());
+      std::sort(named.begin(), named.end());
+      mesh::FeatureOptions reduced = features;
+      std::vector<Index> forced;
+      for (std::size_t f = 0; f < s.slave_faces.size(); ++f)
+        if (on[f])
+          for (const Index node : s.slave_faces[f].node_ids())
+            if (!std::binary_search(named.begin(), named.end(), node)) forced.push_back(node);
+      std::sort(forced.begin(), forced.end());
+      forced.erase(std::unique(forced.begin(), forced.end()), forced.end());
+      // Before the user's surface_nodes (applied in order, the later list wins; both say surface).
+      reduced.surface_nodes = forced;
+      reduced.surface_nodes.insert(reduced.surface_nodes.end(), features.surface_nodes.begin(),
+                                   features.surface_nodes.end());
+      slave = mesh::detect_features(mesh, s.slave_faces, reduced);
+      log::debug(
+          "formulation auto: {} slave face(s) beside feature edges lie on the master: their {} "
+          "node(s) are surface nodes",
+          n_on, forced.size());
+    }
     // Feature edges on symmetry planes (every node with a masked normal) are the model's cut,
     // not edges of the body.
     const auto off_symmetry_plane = [&](const mesh::FeatureEdge& e) {

@@ -692,6 +692,7 @@ bool component_fits(CheckQuantity q, CheckComponent c) {
     case CheckQuantity::reaction:
       return i <= static_cast<int>(CheckComponent::z);
     case CheckQuantity::contact_traction:
+    case CheckQuantity::line_traction:
       return i <= static_cast<int>(CheckComponent::magnitude) || c == CheckComponent::normal;
     default:
       return false;
@@ -722,6 +723,24 @@ Check parse_check(const YamlNode& node, std::size_t index, const Context& contex
   }
 
   const int n_targets = map.has("body") + map.has("block") + map.has("set") + map.has("interface");
+  if (check.quantity == CheckQuantity::equilibrium) {
+    // The balance of the whole model's loads and reactions: one value, no target.
+    if (n_targets != 0)
+      node.error(
+          "equilibrium is a quantity of the whole model: no 'body', 'block', 'set' or "
+          "'interface'");
+    if (auto reduction = map.get("reduction"))
+      reduction->error("equilibrium is already one value: no reduction");
+    if (auto at = map.get("at")) at->error("equilibrium is not checked at points");
+    check.target_kind = CheckTargetKind::model;
+    check.reduction = CheckReduction::max;
+    check.expect = map.required("expect").as_double();
+    if (!map.has("rel_tol") && !map.has("abs_tol"))
+      node.error("give 'rel_tol' or 'abs_tol' (or both)");
+    check.rel_tol = non_negative(map, "rel_tol", 0.0);
+    check.abs_tol = non_negative(map, "abs_tol", 0.0);
+    return check;
+  }
   if (n_targets != 1) node.error("give exactly one of 'body', 'block', 'set' or 'interface'");
   const bool interface_quantity =
       check.quantity == CheckQuantity::interface_jump || is_contact_quantity(check.quantity);
@@ -730,8 +749,9 @@ Check parse_check(const YamlNode& node, std::size_t index, const Context& contex
   if (auto iface = map.get("interface")) {
     if (!interface_quantity)
       iface->error(
-          "only interface_jump and contact checks (contact_traction, slave_contact_force, "
-          "master_contact_force, normal_gap, active_nodes) refer to an 'interface'");
+          "only interface_jump and contact checks (contact_traction, line_traction, "
+          "slave_contact_force, master_contact_force, normal_gap, mortar_gap, penetration, "
+          "active_nodes) refer to an 'interface'");
     check.target_kind = CheckTargetKind::interface;
     check.target = to_reference(*iface);
     check.interface_index = index_of(check.target, context.config->interfaces, "interface");
@@ -768,15 +788,18 @@ Check parse_check(const YamlNode& node, std::size_t index, const Context& contex
                                                      : CheckLocation::nodes;
   if (auto at = map.get("at")) {
     const CheckLocation given = at->as_enum(all_check_locations, "location");
-    if (given != check.at)
+    // Stress at the nodes is the output's recovered nodal stress; the rest is nodal only.
+    if (given != check.at && check.quantity != CheckQuantity::stress)
       at->error(fmt::format("{} is checked at {}", name(check.quantity), name(check.at)));
+    check.at = given;
   }
   if (auto reduction = map.get("reduction")) {
     if (check.quantity == CheckQuantity::reaction)
       reduction->error("a reaction is already one value (the sum over the set): no reduction");
     if (check.quantity == CheckQuantity::slave_contact_force ||
         check.quantity == CheckQuantity::master_contact_force ||
-        check.quantity == CheckQuantity::active_nodes)
+        check.quantity == CheckQuantity::active_nodes ||
+        check.quantity == CheckQuantity::penetration)
       reduction->error(
           fmt::format("{} is already one value (a total over the interface): no reduction",
                       name(check.quantity)));
@@ -839,7 +862,7 @@ InterfaceConfig parse_interface(const YamlNode& node, std::size_t index, const C
     for (const char* k : {"crosspoints", "no_multiplier", "search_margin"}) keys.emplace_back(k);
   } else {
     for (const char* k : {"c_n", "initial_active_gap", "search_radius", "max_initial_penetration",
-                          "formulation", "features"})
+                          "max_penetration", "penetration_warning", "formulation", "features"})
       keys.emplace_back(k);
   }
   const YamlMap map(node, keys,
@@ -900,6 +923,9 @@ InterfaceConfig parse_interface(const YamlNode& node, std::size_t index, const C
     if (map.has("search_radius")) c.search_radius = positive_length(map, "search_radius");
     if (map.has("max_initial_penetration"))
       c.max_initial_penetration = non_negative(map, "max_initial_penetration", 0.0);
+    if (map.has("max_penetration")) c.max_penetration = positive_length(map, "max_penetration");
+    if (map.has("penetration_warning"))
+      c.penetration_warning = positive_length(map, "penetration_warning");
     if (auto features = map.get("features")) {
       if (c.formulation != contact::Formulation::point_line_surface &&
           c.formulation != contact::Formulation::automatic)

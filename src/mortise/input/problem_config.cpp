@@ -22,28 +22,41 @@ std::string_view name(CheckQuantity quantity) {
       return "interface_jump";
     case CheckQuantity::contact_traction:
       return "contact_traction";
+    case CheckQuantity::line_traction:
+      return "line_traction";
     case CheckQuantity::slave_contact_force:
       return "slave_contact_force";
     case CheckQuantity::master_contact_force:
       return "master_contact_force";
     case CheckQuantity::normal_gap:
       return "normal_gap";
+    case CheckQuantity::mortar_gap:
+      return "mortar_gap";
+    case CheckQuantity::penetration:
+      return "penetration";
     case CheckQuantity::active_nodes:
       return "active_nodes";
+    case CheckQuantity::equilibrium:
+      return "equilibrium";
   }
   return "?";
 }
 
 bool is_scalar(CheckQuantity quantity) {
-  return quantity == CheckQuantity::normal_gap || quantity == CheckQuantity::active_nodes;
+  return quantity == CheckQuantity::normal_gap || quantity == CheckQuantity::mortar_gap ||
+         quantity == CheckQuantity::penetration || quantity == CheckQuantity::active_nodes ||
+         quantity == CheckQuantity::equilibrium;
 }
 
 bool is_contact_quantity(CheckQuantity quantity) {
   switch (quantity) {
     case CheckQuantity::contact_traction:
+    case CheckQuantity::line_traction:
     case CheckQuantity::slave_contact_force:
     case CheckQuantity::master_contact_force:
     case CheckQuantity::normal_gap:
+    case CheckQuantity::mortar_gap:
+    case CheckQuantity::penetration:
     case CheckQuantity::active_nodes:
       return true;
     default:
@@ -97,6 +110,8 @@ std::string_view name(CheckReduction reduction) {
       return "max_abs";
     case CheckReduction::sum:
       return "sum";
+    case CheckReduction::spread:
+      return "spread";
   }
   return "?";
 }

@@ -241,11 +241,16 @@ enum class CheckQuantity : unsigned char {
   reaction,
   interface_jump,
   // contact interfaces
-  contact_traction,      ///< post-processed traction at the active slave nodes
+  contact_traction,      ///< traction (force / tributary area) at the slave nodes in contact
+  line_traction,         ///< line multipliers' line load at the active line nodes
   slave_contact_force,   ///< total contact force on the slave side (one vector)
   master_contact_force,  ///< total contact force on the master side (one vector)
-  normal_gap,            ///< weighted gap / D_jj at the covered slave nodes (scalar)
+  normal_gap,            ///< geometric gap at the slave nodes over the master side (scalar)
+  mortar_gap,            ///< weighted gap / D_jj at the covered slave nodes (scalar)
+  penetration,           ///< largest geometric penetration, max(0, -normal_gap) (scalar, one value)
   active_nodes,          ///< number of active slave nodes (scalar, one value)
+  // the whole model
+  equilibrium,  ///< |sum of loads + sum of reactions| / forces (scalar, one value, no target)
 };
 
 /// Components. displacement: x y z magnitude; stress (Cauchy): xx yy zz xy yz xz von_mises;
@@ -272,11 +277,12 @@ bool is_scalar(CheckQuantity quantity);
 /// Whether a quantity belongs to a contact interface (and needs `interface:`).
 bool is_contact_quantity(CheckQuantity quantity);
 
-enum class CheckReduction : unsigned char { all, max, min, mean, max_abs, sum };
+/// spread: (max - min) / max(|max|, |min|), 0 for equal values: a field that must be constant.
+enum class CheckReduction : unsigned char { all, max, min, mean, max_abs, sum, spread };
 
 enum class CheckLocation : unsigned char { nodes, quadrature_points };
 
-enum class CheckTargetKind : unsigned char { body, block, set, interface };
+enum class CheckTargetKind : unsigned char { body, block, set, interface, model };
 
 /// A check evaluated after the run: reduce the quantity over the target and compare with expect.
 /// Passes when |value - expect| <= max(abs_tol, rel_tol * |expect|) (for reduction `all`: every
@@ -328,19 +334,23 @@ inline constexpr std::array all_check_quantities = {CheckQuantity::displacement,
                                                     CheckQuantity::reaction,
                                                     CheckQuantity::interface_jump,
                                                     CheckQuantity::contact_traction,
+                                                    CheckQuantity::line_traction,
                                                     CheckQuantity::slave_contact_force,
                                                     CheckQuantity::master_contact_force,
                                                     CheckQuantity::normal_gap,
-                                                    CheckQuantity::active_nodes};
+                                                    CheckQuantity::mortar_gap,
+                                                    CheckQuantity::penetration,
+                                                    CheckQuantity::active_nodes,
+                                                    CheckQuantity::equilibrium};
 inline constexpr std::array all_interface_kinds = {InterfaceKind::tying, InterfaceKind::contact};
 inline constexpr std::array all_check_components = {
     CheckComponent::x,    CheckComponent::y,  CheckComponent::z,         CheckComponent::magnitude,
     CheckComponent::xx,   CheckComponent::yy, CheckComponent::zz,        CheckComponent::xy,
     CheckComponent::yz,   CheckComponent::xz, CheckComponent::von_mises, CheckComponent::normal,
     CheckComponent::value};
-inline constexpr std::array all_check_reductions = {CheckReduction::all,     CheckReduction::max,
-                                                    CheckReduction::min,     CheckReduction::mean,
-                                                    CheckReduction::max_abs, CheckReduction::sum};
+inline constexpr std::array all_check_reductions = {
+    CheckReduction::all,     CheckReduction::max, CheckReduction::min,   CheckReduction::mean,
+    CheckReduction::max_abs, CheckReduction::sum, CheckReduction::spread};
 inline constexpr std::array all_check_locations = {CheckLocation::nodes,
                                                    CheckLocation::quadrature_points};
 

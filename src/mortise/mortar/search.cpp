@@ -70,4 +70,28 @@ std::vector<CandidatePair> find_candidate_pairs(std::span<const FaceNodes> slave
   return pairs;
 }
 
+struct NearestFaces::Tree {
+  bgi::rtree<Value, bgi::quadratic<16>> tree;
+};
+
+NearestFaces::NearestFaces(std::span<const FaceNodes> faces, std::span<const double> coordinates) {
+  std::vector<Value> values;
+  values.reserve(faces.size());
+  for (std::size_t m = 0; m < faces.size(); ++m)
+    values.emplace_back(to_box(face_box(faces[m], coordinates)), static_cast<Index>(m));
+  tree_ = std::make_unique<Tree>(Tree{{values.begin(), values.end()}});  // packed
+}
+
+NearestFaces::~NearestFaces() = default;
+NearestFaces::NearestFaces(NearestFaces&&) noexcept = default;
+NearestFaces& NearestFaces::operator=(NearestFaces&&) noexcept = default;
+
+void NearestFaces::visit(const double x[3], const std::function<bool(Index, double)>& f) const {
+  const Point p(x[0], x[1], x[2]);
+  // Boost's nearest-neighbour iterator is incremental: it finds the next box when asked.
+  for (auto it = tree_->tree.qbegin(bgi::nearest(p, static_cast<unsigned>(tree_->tree.size())));
+       it != tree_->tree.qend(); ++it)
+    if (!f(it->second, bg::distance(p, it->first))) return;
+}
+
 }  // namespace mortise::mortar

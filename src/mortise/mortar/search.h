@@ -2,7 +2,9 @@
 // Candidate (slave face, master face) pairs for mortar integration: an R-tree over the master
 // faces' bounding boxes (enlarged), queried with every slave face's box. Never all pairs.
 #include <algorithm>
+#include <functional>
 #include <limits>
+#include <memory>
 #include <span>
 #include <vector>
 
@@ -62,5 +64,24 @@ std::vector<CandidatePair> find_candidate_pairs(std::span<const FaceNodes> slave
                                                 std::span<const double> coordinates,
                                                 const SearchOptions& options = {},
                                                 FaceRange slaves = {});
+
+/// Faces in order of distance from a point, by their bounding boxes (an R-tree, built once): for
+/// closest-point queries of any reach, each touching only the faces near the point.
+class NearestFaces {
+ public:
+  NearestFaces(std::span<const FaceNodes> faces, std::span<const double> coordinates);
+  ~NearestFaces();
+  NearestFaces(NearestFaces&&) noexcept;
+  NearestFaces& operator=(NearestFaces&&) noexcept;
+
+  /// Calls visit(face, box_distance) for the faces in increasing distance of their box from x
+  /// (0 for a box containing x) until it returns false or every face was visited. A face's
+  /// distance from x is at least its box's.
+  void visit(const double x[3], const std::function<bool(Index, double)>& visit) const;
+
+ private:
+  struct Tree;
+  std::unique_ptr<Tree> tree_;
+};
 
 }  // namespace mortise::mortar

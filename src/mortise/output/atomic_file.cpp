@@ -10,6 +10,17 @@ namespace mortise::output {
 
 void write_file_atomically(const std::filesystem::path& path, std::string_view bytes,
                            const std::string& context) {
+  write_file_atomically(
+      path,
+      [&](std::ostream& out) {
+        out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+      },
+      context);
+}
+
+void write_file_atomically(const std::filesystem::path& path,
+                           const std::function<void(std::ostream&)>& write,
+                           const std::string& context) {
   std::filesystem::path tmp = path;
   tmp += ".tmp";
   std::error_code ec;
@@ -18,7 +29,7 @@ void write_file_atomically(const std::filesystem::path& path, std::string_view b
     MORTISE_CHECK(file.good(), "{}: cannot open '{}' for writing: {}", context, tmp.string(),
                   std::strerror(errno));
     errno = 0;
-    file.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    write(file);
     file.close();  // the last buffered bytes are written here: checked too
     if (file.fail()) {
       const int error = errno;

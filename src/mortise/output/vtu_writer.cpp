@@ -18,6 +18,30 @@ namespace mortise::output {
 
 namespace {
 
+/// `text` with XML's special characters as entities (an attribute value in double quotes).
+std::string xml_escaped(std::string_view text) {
+  std::string out;
+  for (char c : text) {
+    switch (c) {
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
+    }
+  }
+  return out;
+}
+
 /// Writes one <DataArray> with `n` values produced by value(i), of VTK type `vtk_type` held in C++
 /// type T.
 template <typename T, typename Get>
@@ -98,20 +122,13 @@ void write_vtu(const std::filesystem::path& path, const mesh::Mesh& mesh,
       "header_type=\"UInt64\">\n",
       is_little_endian() ? "LittleEndian" : "BigEndian");
   out += "  <UnstructuredGrid>\n";
-  if (!options.string_field_data.empty()) {
-    // VTK's ASCII string arrays: the characters' codes, each string ended by a 0.
+  if (!options.named_values.empty()) {
     out += "    <FieldData>\n";
-    for (const auto& [array_name, strings] : options.string_field_data) {
+    for (const auto& [array_name, value] : options.named_values)
       out += fmt::format(
-          "      <Array type=\"String\" Name=\"{}\" NumberOfTuples=\"{}\" format=\"ascii\">\n",
-          array_name, strings.size());
-      for (const std::string& str : strings) {
-        out += "       ";
-        for (unsigned char ch : str) out += fmt::format(" {}", static_cast<int>(ch));
-        out += " 0\n";
-      }
-      out += "      </Array>\n";
-    }
+          "      <DataArray type=\"Int32\" Name=\"{}\" NumberOfTuples=\"1\" "
+          "format=\"ascii\">{}</DataArray>\n",
+          xml_escaped(array_name), value);
     out += "    </FieldData>\n";
   }
   out += fmt::format("    <Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">\n", n_nodes, n_cells);

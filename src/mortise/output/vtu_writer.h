@@ -7,6 +7,7 @@
 // encoding the arrays are inline base64 ("binary", header_type UInt64, uncompressed), which
 // ParaView, VisIt and meshio read; ASCII writes doubles with 17 significant digits, so both
 // encodings round-trip bit-exactly through read_vtu().
+#include <cstdint>
 #include <filesystem>
 #include <span>
 #include <string>
@@ -25,9 +26,10 @@ struct VtuOptions {
   /// Adds the Int32 cell array "mortise_block" (block index of each cell), from which
   /// mesh_from_vtu() rebuilds the blocks; ParaView can colour by it.
   bool write_block_ids = true;
-  /// String arrays written as the dataset's FieldData (e.g. "1: lower.box" per block), which
-  /// ParaView lists in its Information panel and spreadsheet view.
-  std::vector<std::pair<std::string, std::vector<std::string>>> string_field_data = {};
+  /// Named integers written as the dataset's FieldData, one Int32 array of one value each (e.g.
+  /// "block 1: lower.box" = 1): ParaView lists them by name in its Information panel and
+  /// spreadsheet view, and readers without VTK's string arrays (meshio) read them too.
+  std::vector<std::pair<std::string, std::int32_t>> named_values = {};
 };
 
 /// Name of the cell array holding block indices (see VtuOptions::write_block_ids).

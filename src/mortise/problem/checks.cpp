@@ -60,6 +60,8 @@ std::string target_text(const input::Check& check) {
       return fmt::format("set '{}'", check.target.name);
     case input::CheckTargetKind::interface:
       return fmt::format("interface '{}'", check.target.name);
+    case input::CheckTargetKind::model:
+      return "the model";
   }
   return "?";
 }
@@ -103,9 +105,12 @@ CheckResult evaluate_check(const input::Check& check, const CheckContext& ctx) {
       break;
     }
     case input::CheckQuantity::contact_traction:
+    case input::CheckQuantity::line_traction:
     case input::CheckQuantity::slave_contact_force:
     case input::CheckQuantity::master_contact_force:
     case input::CheckQuantity::normal_gap:
+    case input::CheckQuantity::mortar_gap:
+    case input::CheckQuantity::penetration:
     case input::CheckQuantity::active_nodes: {
       MORTISE_CHECK(check.interface_index < ctx.interfaces.size() &&
                         ctx.interfaces[check.interface_index].contact,
@@ -115,21 +120,41 @@ CheckResult evaluate_check(const input::Check& check, const CheckContext& ctx) {
                                    ? std::string()
                                    : std::string(input::name(check.component)) + " ";
       if (check.quantity == input::CheckQuantity::contact_traction) {
-        // Active nodes, and the covered line and point nodes: their surface-multiplier traction
-        // is defined whether or not their own multiplier is active (the limit case).
+        // The nodes that carry a contact force (contact_status 1).
         for (std::size_t j = 0; j < s.slave_nodes.size(); ++j) {
-          if (!s.active[j] && !(s.covered[j] && s.multiplier_class[j] >= 2)) continue;
+          if (!s.carries_force[j]) continue;
           values.push_back(check.component == input::CheckComponent::normal
-                               ? s.traction[j].dot(s.normal[j])
+                               ? s.pressure[j]
                                : vector_component(s.traction[j].data(), check.component));
         }
-        result.description = fmt::format("contact traction {}at the active slave nodes of {}", what,
-                                         target_text(check));
-      } else if (check.quantity == input::CheckQuantity::normal_gap) {
-        for (std::size_t j = 0; j < s.slave_nodes.size(); ++j)
-          if (s.covered[j]) values.push_back(s.normal_gap[j]);
+        result.description = fmt::format("contact traction {}at the slave nodes in contact of {}",
+                                         what, target_text(check));
+      } else if (check.quantity == input::CheckQuantity::line_traction) {
+        for (std::size_t j = 0; j < s.slave_nodes.size(); ++j) {
+          if (!s.active[j] || s.multiplier_class[j] != 2) continue;
+          values.push_back(check.component == input::CheckComponent::normal
+                               ? s.line_traction[j].dot(s.normal[j])
+                               : vector_component(s.line_traction[j].data(), check.component));
+        }
         result.description =
-            fmt::format("normal gap at the covered slave nodes of {}", target_text(check));
+            fmt::format("line traction {}at the active line nodes of {}", what, target_text(check));
+      } else if (check.quantity == input::CheckQuantity::normal_gap) {
+        for (double g : s.normal_gap)
+          if (std::isfinite(g)) values.push_back(g);
+        result.description =
+            fmt::format("geometric normal gap at the slave nodes over the master side of {}",
+                        target_text(check));
+      } else if (check.quantity == input::CheckQuantity::mortar_gap) {
+        for (std::size_t j = 0; j < s.slave_nodes.size(); ++j)
+          if (s.covered[j]) values.push_back(s.mortar_gap[j]);
+        result.description = fmt::format(
+            "mortar gap (weighted gap / D) at the covered slave "
+            "nodes of {}",
+            target_text(check));
+      } else if (check.quantity == input::CheckQuantity::penetration) {
+        values.push_back(s.max_penetration);
+        result.description =
+            fmt::format("largest geometric penetration of a slave node of {}", target_text(check));
       } else if (check.quantity == input::CheckQuantity::active_nodes) {
         values.push_back(static_cast<double>(s.n_active));
         result.description = fmt::format("active slave nodes of {}", target_text(check));
@@ -140,6 +165,13 @@ CheckResult evaluate_check(const input::Check& check, const CheckContext& ctx) {
         result.description = fmt::format("total contact force {}on the {} side of {}", what,
                                          slave ? "slave" : "master", target_text(check));
       }
+      break;
+    }
+    case input::CheckQuantity::equilibrium: {
+      values.push_back(ctx.equilibrium.error);
+      result.description =
+          fmt::format("|sum of loads + sum of reactions| / forces ({:.6g}) of the whole model",
+                      ctx.equilibrium.force_scale);
       break;
     }
     case input::CheckQuantity::interface_jump: {
@@ -204,6 +236,12 @@ CheckResult evaluate_check(const input::Check& check, const CheckContext& ctx) {
       if (check.reduction == input::CheckReduction::mean)
         measured /= static_cast<double>(values.size());
       break;
+    case input::CheckReduction::spread: {
+      const auto [lo, hi] = std::minmax_element(values.begin(), values.end());
+      const double scale = std::max(std::abs(*lo), std::abs(*hi));
+      measured = scale > 0 ? (*hi - *lo) / scale : 0.0;
+      break;
+    }
   }
   result.measured = measured;
   result.passed = std::isfinite(measured) && std::abs(measured - check.expect) <= result.tolerance;

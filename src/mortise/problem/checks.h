@@ -9,6 +9,7 @@
 #include "mortise/fem/sparsity.h"
 #include "mortise/input/problem_config.h"
 #include "mortise/problem/solid_model.h"
+#include "mortise/problem/step_results.h"
 
 namespace mortise::problem {
 
@@ -38,6 +39,8 @@ struct CheckContext {
   double time = 0;
   /// Per interface, in the order of the input's `interfaces`.
   std::span<const InterfaceCheckData> interfaces = {};
+  /// The force balance of the final state (quantity `equilibrium`).
+  Equilibrium equilibrium = {};
 };
 
 CheckResult evaluate_check(const input::Check& check, const CheckContext& context);

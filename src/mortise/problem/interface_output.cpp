@@ -139,26 +139,26 @@ void InterfaceOutput::write(double time, std::span<const double> u,
                   system_.contact_interfaces()[c]->name());
     const std::vector<double> d = displacement(s);
     const std::vector<double> z = flatten(st.multiplier), traction = flatten(st.traction),
-                              normal = flatten(st.normal), force = flatten(st.slave_force),
-                              line = flatten(st.line_traction), point = flatten(st.point_force);
+                              surface = flatten(st.surface_traction), normal = flatten(st.normal),
+                              force = flatten(st.slave_force), line = flatten(st.line_traction),
+                              point = flatten(st.point_force);
     const std::vector<std::int32_t> classes(st.multiplier_class.begin(), st.multiplier_class.end());
-    std::vector<double> pressure(s.nodes.size());
-    std::vector<std::int32_t> status(s.nodes.size());
-    for (std::size_t j = 0; j < s.nodes.size(); ++j) {
-      pressure[j] = st.traction[j].dot(st.normal[j]);
-      status[j] = st.active[j] ? 1 : 0;
-    }
+    const std::vector<std::int32_t> status(st.carries_force.begin(), st.carries_force.end());
+    const std::vector<std::int32_t> active(st.active.begin(), st.active.end());
     const std::vector<output::Field> fields = {
         output::point_field("displacement", 3, std::span<const double>(d)),
-        output::point_field("lagrange_multiplier", 3, std::span<const double>(z)),
+        output::point_field("contact_pressure", 1, std::span<const double>(st.pressure)),
         output::point_field("contact_traction", 3, std::span<const double>(traction)),
-        output::point_field("contact_pressure", 1, std::span<const double>(pressure)),
-        output::point_field("normal", 3, std::span<const double>(normal)),
-        output::point_field("weighted_gap", 1, std::span<const double>(st.weighted_gap)),
-        output::point_field("normal_gap", 1, std::span<const double>(st.normal_gap)),
         output::point_field("contact_status", 1, std::span<const std::int32_t>(status)),
         output::point_field("contact_force", 3, std::span<const double>(force)),
+        output::point_field("normal_gap", 1, std::span<const double>(st.normal_gap)),
+        output::point_field("normal", 3, std::span<const double>(normal)),
+        output::point_field("lagrange_multiplier", 3, std::span<const double>(z)),
+        output::point_field("active", 1, std::span<const std::int32_t>(active)),
+        output::point_field("weighted_gap", 1, std::span<const double>(st.weighted_gap)),
+        output::point_field("mortar_gap", 1, std::span<const double>(st.mortar_gap)),
         output::point_field("multiplier_class", 1, std::span<const std::int32_t>(classes)),
+        output::point_field("surface_traction", 3, std::span<const double>(surface)),
         output::point_field("line_traction", 3, std::span<const double>(line)),
         output::point_field("point_force", 3, std::span<const double>(point)),
     };

@@ -4,11 +4,12 @@
 // tractions and gaps on the surface they live on instead of smeared through the volume.
 //
 // Point data, tying: displacement, lagrange_multiplier, jump (u_s - P u), has_multiplier.
-// Point data, contact: displacement, lagrange_multiplier (z), contact_traction (post-processed,
-// constant z gives a constant traction; the traction the slave exerts on the master, the slave
-// receives its negative), contact_pressure (its component along the slave normal, > 0 in
-// compression), normal, weighted_gap, normal_gap, contact_status (0 inactive, 1 active),
-// contact_force (nodal contact force on the slave node).
+// Point data, contact (docs/input.md lists them): contact_pressure and contact_traction (the nodal
+// contact force over the node's tributary area, whatever multiplier carries it: the one field to
+// colour by), contact_status (1 where the node takes a force), contact_force, normal_gap (the
+// geometric gap), normal; the formulation's own: lagrange_multiplier (z), active (the node's
+// multiplier in the active set), weighted_gap, mortar_gap, multiplier_class, surface_traction,
+// line_traction, point_force.
 #include <filesystem>
 #include <optional>
 #include <span>
@@ -37,8 +38,10 @@ class InterfaceOutput {
   InterfaceOutput(const std::filesystem::path& directory, const InterfaceSystem& system,
                   const mesh::Mesh& mesh, std::optional<double> resume_up_to = std::nullopt);
 
-  /// Writes every interface at `time`: u the displacements (3 per mesh node), `ties` the tying
-  /// interfaces' states (InterfaceSystem::evaluate), `contacts` the contact interfaces' states.
+  /// Writes every interface at `time` (the first call, at t = 0 with the reference results of
+  /// step_results.h, gives frame 0 as in the volume series): u the displacements (3 per mesh node),
+  /// `ties` the tying interfaces' states (InterfaceSystem::evaluate), `contacts` the contact
+  /// interfaces' states.
   void write(double time, std::span<const double> u, std::span<const InterfaceState> ties,
              std::span<const contact::ContactState> contacts);
 

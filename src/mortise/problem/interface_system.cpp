@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <iterator>
 #include <optional>
 #include <string>
 
@@ -185,6 +186,31 @@ InterfaceSystem::InterfaceSystem(const input::ProblemConfig& config, const mesh:
                         "or swap the contact sides)",
                         node, mesh.coordinates[3 * node], mesh.coordinates[3 * node + 1],
                         mesh.coordinates[3 * node + 2], ic.name, ties_[tie_of_node[node]].name));
+    // A slave node shared with an earlier contact interface: as a saddle point each interface's
+    // multipliers are unknowns and the node's force is their sum; condensed, each interface
+    // eliminates the node's rows with its own multiplier alone, and Newton cannot converge once
+    // both touch (measured: a punch pressed on a block and against a wall).
+    for (std::size_t k = 0; k + 1 < contacts_.size(); ++k) {
+      const contact::ContactInterface& other = *contacts_[k];
+      std::vector<Index> shared;
+      std::set_intersection(ci.surfaces().slave_nodes.begin(), ci.surfaces().slave_nodes.end(),
+                            other.surfaces().slave_nodes.begin(),
+                            other.surfaces().slave_nodes.end(), std::back_inserter(shared));
+      if (shared.empty() || (ci.solution() == solver::ConstraintSolution::saddle_point &&
+                             other.solution() == solver::ConstraintSolution::saddle_point))
+        continue;
+      const Index g = shared.front();
+      throw InputError(
+          ic.where, fmt::format("interfaces[{}].slave", i),
+          fmt::format(
+              "contact interfaces '{}' and '{}' share {} slave node(s) (e.g. node {} at ({:.6g}, "
+              "{:.6g}, {:.6g})) and one of them is condensed: a condensed interface eliminates a "
+              "slave node's equations with its own multiplier alone. Make them one interface "
+              "with both sides (slave: [..., ...], master: [..., ...]), or solve both as saddle "
+              "points (`solution: saddle_point`, with `multiplier: standard` or dual)",
+              other.name(), ci.name(), shared.size(), g, mesh.coordinates[3 * g],
+              mesh.coordinates[3 * g + 1], mesh.coordinates[3 * g + 2]));
+    }
     log::info(
         "interface {}: contact, {} slave faces, {} master faces, {} slave nodes, {}, c_n = {:.4g}",
         ci.name(), ci.surfaces().slave_faces.size(), ci.surfaces().master_faces.size(),
@@ -532,6 +558,16 @@ std::string InterfaceSystem::iteration_note() const {
   return note;
 }
 
+std::string InterfaceSystem::accept_step(double t, const fem::Vector& x) {
+  if (contacts_.empty()) return {};
+  const fem::Vector u = displacement(x);
+  for (const auto& ci : contacts_) {
+    std::string overlap = ci->overlap(std::span<const double>(u.data(), u.size()));
+    if (!overlap.empty()) return fmt::format("at t = {:.6g}: {}", t, overlap);
+  }
+  return {};
+}
+
 void InterfaceSystem::commit_step() {
   if (contacts_.empty()) return;
   // The multipliers of the converged state itself (dd = 0): z = -D^-1 T R^.
@@ -730,12 +766,18 @@ fem::Vector InterfaceSystem::displacement(const fem::Vector& x) const {
   return u;
 }
 
-std::vector<InterfaceState> InterfaceSystem::evaluate(const fem::Vector& x,
-                                                      const fem::Vector& R) const {
+std::vector<InterfaceState> InterfaceSystem::evaluate(const fem::Vector& x, const fem::Vector& R,
+                                                      fem::Vector& forces) const {
+  forces.setZero(R.size());
+  const std::span<double> fs(forces.data(), static_cast<std::size_t>(forces.size()));
+  // Contact first: a condensed tie's multipliers balance the whole residual of its slave rows,
+  // contact forces on them included.
+  for (const auto& ci : contacts_) ci->add_residual_forces(fs);
   std::vector<InterfaceState> states;
   if (ties_.empty()) return states;
   const fem::Vector u = displacement(x);
-  const std::span<const double> us(u.data(), u.size()), Rs(R.data(), R.size());
+  const fem::Vector R_contact = R + forces;
+  const std::span<const double> us(u.data(), u.size()), Rs(R_contact.data(), R_contact.size());
   for (std::size_t i = 0; i < ties_.size(); ++i) {
     const tying::TyingInterface& ti = ties_[i];
     InterfaceState s;
@@ -750,6 +792,9 @@ std::vector<InterfaceState> InterfaceSystem::evaluate(const fem::Vector& x,
     for (double j : s.jumps) s.max_jump = std::max(s.max_jump, std::abs(j));
     states.push_back(std::move(s));
   }
+  // All ties' forces from the residual without any tie's: each balances its own rows.
+  for (std::size_t i = 0; i < ties_.size(); ++i)
+    ties_[i].add_residual_forces(states[i].multipliers, fs);
   return states;
 }
 

@@ -50,6 +50,10 @@ class InterfaceSystem final : public solver::NonlinearProblem {
   void update(const fem::Vector& dx, fem::Vector& x) override;
   bool state_converged() const override;
   std::string iteration_note() const override;
+  /// Refuses a converged state in which bodies overlap: a contact slave node deeper than its
+  /// interface's `max_penetration` behind the master side (ContactInterface::overlap).
+  std::string accept_step(double t, const fem::Vector& x) override;
+  double coordinate_scale() const override { return solid_.coordinate_scale(); }
   void commit_step() override;
   void reset_step() override;
   /// Condensed contact on a symmetric structure: the symmetric null-space preconditioner
@@ -94,9 +98,13 @@ class InterfaceSystem final : public solver::NonlinearProblem {
   }
   /// Names of the interfaces in input order, and whether each is a contact interface.
   const std::vector<std::string>& interface_names() const { return names_; }
-  /// Jumps, multipliers and forces of every tying interface at the state x, with the
-  /// structure's residual R(u, t) there.
-  std::vector<InterfaceState> evaluate(const fem::Vector& x, const fem::Vector& R) const;
+  /// The interfaces at the converged state x, with the structure's residual R(u, t) there:
+  /// every tying interface's jumps, multipliers and force (condensed ties' multipliers from R
+  /// with the contact forces added, saddle-point ones from x), and in `forces` (3 per mesh node)
+  /// what all interfaces add to R, tying G^T z and contact B^T z at their multipliers: R + forces
+  /// vanishes at the free dofs (to Newton's tolerance) and is the reaction at prescribed ones.
+  std::vector<InterfaceState> evaluate(const fem::Vector& x, const fem::Vector& R,
+                                       fem::Vector& forces) const;
   /// Tying multipliers as a nodal field (3 per mesh node, 0 off the multiplier nodes).
   std::vector<double> multiplier_field(const std::vector<InterfaceState>& states) const;
 

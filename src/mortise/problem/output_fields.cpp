@@ -99,7 +99,7 @@ class StressStrainFieldsProducer final : public FieldProducer {
 };
 
 /// block (the block id) and body (1-based index of the body), per cell; their names are written
-/// as field data (the writers' string_field_data).
+/// as field data (ResultWriter: "block <id>: <name>", "body <k>: <name>").
 class IdFields final : public FieldProducer {
  public:
   IdFields(const input::ProblemConfig& config, const mesh::Mesh& mesh) {

@@ -11,6 +11,9 @@
 #include <sstream>
 
 #include "mortise/base/error.h"
+#include "mortise/base/log.h"
+#include "mortise/output/atomic_file.h"
+#include "mortise/solver/processes.h"
 
 namespace mortise::problem {
 namespace {
@@ -202,26 +205,21 @@ void write_restart(const std::filesystem::path& path, const RestartPoint& p,
   unsigned char length_bytes[8];
   for (int i = 0; i < 8; ++i) length_bytes[i] = static_cast<unsigned char>(length >> (8 * i));
 
-  const std::filesystem::path tmp = path.string() + ".tmp";
-  std::error_code ec;
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw OutputError(fmt::format("cannot create '{}'", tmp.string()));
-    out.write(magic.data(), static_cast<std::streamsize>(magic.size()));
-    out.write(reinterpret_cast<const char*>(length_bytes), 8);
-    out.write(text.data(), static_cast<std::streamsize>(text.size()));
-    payload.write(out);
-    out.flush();
-    if (!out) {
-      out.close();
-      std::filesystem::remove(tmp, ec);
-      throw OutputError(fmt::format("writing '{}' failed (disk full?)", tmp.string()));
-    }
+  try {
+    output::write_file_atomically(
+        path,
+        [&](std::ostream& out) {
+          out.write(magic.data(), static_cast<std::streamsize>(magic.size()));
+          out.write(reinterpret_cast<const char*>(length_bytes), 8);
+          out.write(text.data(), static_cast<std::streamsize>(text.size()));
+          payload.write(out);
+        },
+        "restart");
+  } catch (const OutputError&) {
+    throw;
+  } catch (const Error& e) {
+    throw OutputError(e.what());
   }
-  std::filesystem::rename(tmp, path, ec);
-  if (ec)
-    throw OutputError(
-        fmt::format("cannot rename '{}' to '{}': {}", tmp.string(), path.string(), ec.message()));
 }
 
 RestartPoint read_restart(const std::filesystem::path& path) {
@@ -402,6 +400,55 @@ RestartComparison compare_with_restart(const RestartPoint& p, const std::string&
         fmt::format("the mesh changed: its blocks or connectivity differ (hash {} -> {})",
                     hex(p.mesh.connectivity), hex(mesh.connectivity)));
   return out;
+}
+
+std::string input_text(const input::ProblemConfig& config) {
+  if (config.source.empty()) return {};
+  std::ifstream in(config.source, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+void check_restart(const RestartPoint& point, const std::filesystem::path& file,
+                   const std::string& text, const input::ProblemConfig& config,
+                   const mesh::Mesh& mesh, const InterfaceSystem& tied) {
+  const RestartComparison comparison = compare_with_restart(point, text, config, fingerprint(mesh));
+  std::vector<std::string> refused = comparison.refused;
+  if (refused.empty()) {
+    if (static_cast<Index>(point.state.size()) != tied.n_dofs())
+      refused.push_back(fmt::format("the stored state has {} unknowns, this problem {}",
+                                    point.state.size(), tied.n_dofs()));
+    const auto& contacts = tied.contact_interfaces();
+    if (point.contacts.size() != contacts.size())
+      refused.push_back(fmt::format("the stored run has {} contact interface(s), this one {}",
+                                    point.contacts.size(), contacts.size()));
+    for (std::size_t c = 0; c < contacts.size() && c < point.contacts.size(); ++c)
+      if (point.contacts[c].name != contacts[c]->name() ||
+          static_cast<Index>(point.contacts[c].snapshot.active.size()) != contacts[c]->n_slave())
+        refused.push_back(fmt::format(
+            "contact interface '{}' ({} slave nodes) is '{}' ({} slave nodes) in the stored run",
+            contacts[c]->name(), contacts[c]->n_slave(), point.contacts[c].name,
+            point.contacts[c].snapshot.active.size()));
+  }
+  if (refused.empty() && point.processes != solver::process_count() && config.output.vtu)
+    refused.push_back(fmt::format(
+        "the stored run's VTU results are in {0} piece(s), one per process: restart it on {0} "
+        "process(es){1}, or without --restart to start over",
+        point.processes,
+        point.processes > 1 ? fmt::format(" (mpirun -np {})", point.processes)
+                            : std::string(" (without mpirun)")));
+  if (refused.empty() && point.next_target >= config.steps.times.size())
+    refused.push_back(fmt::format(
+        "nothing to continue: the stored run completed all its steps (step {}, t = {}); run "
+        "without --restart to start over, or add later step times",
+        point.step, point.time));
+  for (const std::string& note : comparison.notes) log::info("restart: {}", note);
+  if (!refused.empty()) {
+    std::string message = fmt::format("cannot restart from '{}':", file.string());
+    for (const std::string& r : refused) message += "\n  - " + r;
+    fail("{}", message);
+  }
 }
 
 }  // namespace mortise::problem

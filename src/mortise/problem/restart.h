@@ -89,4 +89,15 @@ RestartComparison compare_with_restart(const RestartPoint& point, const std::str
                                        const input::ProblemConfig& config,
                                        const MeshFingerprint& mesh);
 
+/// The input file's text (for the restart file and its comparison); empty without a file.
+std::string input_text(const input::ProblemConfig& config);
+
+/// A restart's checks that need the built problem: the input and mesh compared with the stored
+/// run (compare_with_restart, its notes logged), the state's sizes, the process count of the
+/// stored VTU pieces, and something left to do. Throws mortise::Error (exit code 3) listing
+/// what cannot be honoured.
+void check_restart(const RestartPoint& point, const std::filesystem::path& file,
+                   const std::string& text, const input::ProblemConfig& config,
+                   const mesh::Mesh& mesh, const InterfaceSystem& system);
+
 }  // namespace mortise::problem

@@ -8,24 +8,14 @@
 
 #include "mortise/input/problem_config.h"
 #include "mortise/mesh/mesh.h"
-#include "mortise/mesh/partition.h"
 #include "mortise/problem/checks.h"
+#include "mortise/problem/model_setup.h"
+#include "mortise/problem/output_directory.h"
+#include "mortise/problem/result_writer.h"
+#include "mortise/problem/run_summary.h"
 #include "mortise/problem/solid_model.h"
 
 namespace mortise::problem {
-
-/// Builds the mesh of all parts (generated or read, transformed, appended with "<part>." names)
-/// and validates it (throws mortise::Error / InputError naming the source).
-mesh::Mesh build_mesh(const input::ProblemConfig& config);
-
-/// The mesh's cells split into `n_parts` parts (PT-Scotch on the cell dual graph, computed by
-/// process 0 and given to every process, so all agree). Cells of bodies that share no face
-/// (tied, in contact) are still balanced over the parts. Throws mortise::Error when a part gets
-/// no cell (fewer cells than processes) or no partitioner is available.
-mesh::MeshPartition partition_mesh(const mesh::Mesh& mesh, int n_parts);
-
-/// Resolves the configuration's names against the mesh into the model's description.
-SolidModelDescription describe_model(const input::ProblemConfig& config, const mesh::Mesh& mesh);
 
 struct RunOptions {
   std::optional<std::filesystem::path> output_directory;  ///< overrides output.directory
@@ -55,37 +45,6 @@ enum ExitCode : int {
   exit_failure = 4,        ///< anything else: output cannot be written, out of memory, a bug
   exit_usage = 64,         ///< bad command line (BSD's EX_USAGE)
   exit_interrupted = 130,  ///< stopped by SIGINT (Ctrl-C); 143 (128 + 15) for SIGTERM
-};
-
-/// Files a run writes into its output directory besides the VTU series ("results.pvd",
-/// "results_<n>.vtu"): removed, with the series, at the start of a run (never other files).
-inline constexpr const char* results_base = "results";
-inline constexpr const char* exodus_file_name = "results.exo";
-inline constexpr const char* summary_file_name = "summary.json";
-inline constexpr const char* log_file_name = "mortise.log";
-
-/// Removes from `directory` the files an earlier run wrote there (only Mortise's own names:
-/// results.pvd, results_<n>.vtu, results.exo, summary.json, mortise.log, globals.csv, the
-/// interface series, restart.bin and their ".tmp" leftovers; regular files only, no
-/// subdirectories). Returns how many were removed.
-std::size_t remove_previous_results(const std::filesystem::path& directory);
-
-/// Wall-clock seconds of the phases of a run.
-struct RunTimings {
-  double setup = 0;     ///< reading the mesh, building the model and interfaces
-  double assembly = 0;  ///< residuals and tangents (every Newton iteration, reactions), of which:
-  double solid_assembly = 0;        ///<   element residuals and tangents
-  double interface_evaluation = 0;  ///<   contact: normals, search, integration, linearisation
-  double condensation = 0;          ///<   tie and contact condensation, system assembly
-  double factorisation = 0;         ///< linear solver: symbolic + numeric factorisation
-  double symbolic = 0;              ///<   symbolic analysis (ordering)
-  double numeric = 0;               ///<   numeric factorisation
-  double linear_solve = 0;          ///< linear solver: forward/back substitution
-  double output = 0;                ///< VTU/PVD/Exodus files and summary.json
-  double total = 0;
-  double peak_memory_mb = 0;  ///< the process's peak resident set size
-  double linear() const { return factorisation + linear_solve; }
-  double other() const { return total - setup - assembly - linear() - output; }
 };
 
 /// One tying interface at the final state.

@@ -61,6 +61,10 @@ void agreed_on_every_process(Work&& work) {
 SolidModel::SolidModel(const mesh::Mesh& mesh, SolidModelDescription description)
     : mesh_(mesh), description_(std::move(description)), workspace_(std::make_unique<Workspace>()) {
   const Index n_nodes = mesh_.n_nodes();
+  for (Index n = 0; n < n_nodes; ++n)
+    coordinate_scale_ =
+        std::max(coordinate_scale_,
+                 Eigen::Map<const Vec3>(&mesh_.coordinates[3 * n]).lpNorm<Eigen::Infinity>());
   std::vector<char> attached(n_nodes, 0);
   for (const SolidBlock& sb : description_.blocks) {
     const mesh::Block& block = mesh_.blocks[sb.block];
@@ -182,19 +186,30 @@ void SolidModel::distribute(std::vector<char> owned, const std::vector<char>& co
 }
 
 void SolidModel::assemble(double t, const fem::Vector& u, fem::Vector& R, fem::SparseMatrix* K) {
+  assemble_parts(t, u, R, K, true);
+}
+
+fem::Vector SolidModel::external_forces(double t, const fem::Vector& u) {
+  fem::Vector R;
+  assemble_parts(t, u, R, nullptr, false);
+  return -R;
+}
+
+void SolidModel::assemble_parts(double t, const fem::Vector& u, fem::Vector& R,
+                                fem::SparseMatrix* K, bool internal) {
   if (!distributed()) {
-    assemble_here(t, u, R, K);
+    assemble_here(t, u, R, K, internal);
     return;
   }
-  agreed_on_every_process([&] { assemble_here(t, u, R, K); });
+  agreed_on_every_process([&] { assemble_here(t, u, R, K, internal); });
   // Each row from the process owning its node: complete there, partial elsewhere.
   for (Index n = 0; n < mesh_.n_nodes(); ++n)
     if (!owned_[static_cast<std::size_t>(n)]) R.segment<3>(3 * n).setZero();
   solver::sum_over_processes(std::span<double>(R.data(), static_cast<std::size_t>(R.size())));
 }
 
-void SolidModel::assemble_here(double t, const fem::Vector& u, fem::Vector& R,
-                               fem::SparseMatrix* K) {
+void SolidModel::assemble_here(double t, const fem::Vector& u, fem::Vector& R, fem::SparseMatrix* K,
+                               bool internal) {
   R.setZero(n_dofs());
   double* values = nullptr;
   const int* outer = nullptr;
@@ -218,7 +233,7 @@ void SolidModel::assemble_here(double t, const fem::Vector& u, fem::Vector& R,
   FirstError error;
 
   // Internal forces.
-  for (std::size_t b = 0; b < description_.blocks.size(); ++b) {
+  for (std::size_t b = 0; internal && b < description_.blocks.size(); ++b) {
     const SolidBlock& sb = description_.blocks[b];
     const mesh::Block& block = mesh_.blocks[sb.block];
     const int n = fem::n_nodes(block.type);

@@ -74,6 +74,7 @@ class SolidModel final : public solver::NonlinearProblem {
   bool tangent_is_symmetric() const override { return symmetric_; }
   void assemble(double t, const fem::Vector& u, fem::Vector& R, fem::SparseMatrix* K) override;
   void prescribed(double t, solver::PrescribedDofs& out) const override;
+  double coordinate_scale() const override { return coordinate_scale_; }
 
   const mesh::Mesh& mesh() const { return mesh_; }
   const SolidModelDescription& description() const { return description_; }
@@ -89,7 +90,11 @@ class SolidModel final : public solver::NonlinearProblem {
   void point_values(std::size_t b, const fem::Vector& u, const fem::QuadratureRule& rule,
                     std::vector<double>* sigma, std::vector<double>* strain,
                     std::vector<double>* points = nullptr) const;
-  /// Reaction forces: R = f_int - f_ext at the prescribed dofs, 0 elsewhere.
+  /// The external forces f_ext(u, t) of the surface and body loads (3 per node; follower
+  /// pressures on the configuration u). Collective when distributed, like assemble().
+  fem::Vector external_forces(double t, const fem::Vector& u);
+  /// Reaction forces of the structure alone: R = f_int - f_ext at the prescribed dofs, 0
+  /// elsewhere (without the forces of interfaces: problem/step_results.h adds them).
   fem::Vector reactions(double t, const fem::Vector& u);
   /// The same from an already assembled residual R(u, t).
   fem::Vector reactions_from_residual(double t, const fem::Vector& R) const;
@@ -126,13 +131,18 @@ class SolidModel final : public solver::NonlinearProblem {
   std::vector<std::vector<fem::ScatterMap>> load_scatter_;
   std::vector<std::vector<std::vector<std::vector<Index>>>> load_colours_;
   std::vector<Index> orphan_nodes_;
-  std::vector<char> owned_;  ///< per node, distributed assembly only
+  double coordinate_scale_ = 0;  ///< the largest |X| of the mesh's nodes
+  std::vector<char> owned_;      ///< per node, distributed assembly only
   std::unique_ptr<Workspace> workspace_;
 
   /// The pattern and scatter maps of the cells and load faces in the colours.
   void build_structure();
 
-  void assemble_here(double t, const fem::Vector& u, fem::Vector& R, fem::SparseMatrix* K);
+  /// assemble(), or with `internal` false only the loads' part (-f_ext and its tangent).
+  void assemble_parts(double t, const fem::Vector& u, fem::Vector& R, fem::SparseMatrix* K,
+                      bool internal);
+  void assemble_here(double t, const fem::Vector& u, fem::Vector& R, fem::SparseMatrix* K,
+                     bool internal);
 };
 
 }  // namespace mortise::problem

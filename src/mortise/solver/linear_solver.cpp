@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "mortise/base/error.h"
+#include "mortise/base/interrupt.h"
 #include "mortise/base/log.h"
 #include "mortise/base/timer.h"
 #include "mortise/solver/pattern_record.h"
@@ -136,6 +137,7 @@ LinearSolver::LinearSolver(LinearSolver&&) noexcept = default;
 LinearSolver& LinearSolver::operator=(LinearSolver&&) noexcept = default;
 
 void LinearSolver::analyze(const fem::SparseMatrix& A, bool symmetric) {
+  const SignalDispositionGuard signals;  // METIS (the orderings) replaces SIGTERM's handler
   Impl& s = *impl_;
   if (s.petsc) return;  // PETSc sets up symbolically and numerically in factorize()
   const bool cholmod =
@@ -147,6 +149,7 @@ void LinearSolver::analyze(const fem::SparseMatrix& A, bool symmetric) {
 }
 
 void LinearSolver::factorize(const fem::SparseMatrix& A, bool symmetric) {
+  const SignalDispositionGuard signals;  // METIS (the orderings) replaces SIGTERM's handler
   Impl& s = *impl_;
   MORTISE_CHECK(A.isCompressed(), "internal error: the system matrix is not compressed");
   switch (s.kind) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "mortise/base/error.h"
 #include "mortise/base/timer.h"
@@ -10,12 +11,58 @@
 namespace mortise::solver {
 namespace {
 
-/// Euclidean norm of R over the free dofs (prescribed entries excluded).
-double free_norm(const fem::Vector& R, const std::vector<char>& is_prescribed) {
-  double s = 0;
-  for (Eigen::Index i = 0; i < R.size(); ++i)
-    if (!is_prescribed[i]) s += R[i] * R[i];
-  return std::sqrt(s);
+/// Euclidean norms of R over the free dofs and over the prescribed ones (the reactions).
+struct ResidualNorms {
+  double free = 0;
+  double prescribed = 0;
+};
+
+ResidualNorms residual_norms(const fem::Vector& R, const std::vector<char>& is_prescribed) {
+  double f = 0, p = 0;
+  for (Eigen::Index i = 0; i < R.size(); ++i) (is_prescribed[i] ? p : f) += R[i] * R[i];
+  return {std::sqrt(f), std::sqrt(p)};
+}
+
+/// The round-off floor (newton.h): a correction of at most sqrt(eps) ||x|| that did not reduce
+/// the residual it was computed from by this factor.
+const double negligible_correction = std::sqrt(std::numeric_limits<double>::epsilon());
+constexpr double stagnation_ratio = 0.5;
+/// ... and never a residual above this fraction of the force scale: a stagnation there is not
+/// round-off of a converged state (measured floors: 1e-7 F at a stiffness ratio of 1e8) but a
+/// tangent that does not fit the residual, and it fails.
+constexpr double floor_limit = 1e-5;
+
+/// The round-off of evaluating a residual of the model: the forces are computed from
+/// coordinates known to eps |X|, a stiffness K_ii turns that into eps |X| K_ii per row; with a
+/// factor 1e3 for the sums over cells and rows. 0 without a coordinate scale.
+double evaluation_roundoff(const fem::SparseMatrix& K, const std::vector<char>& is_prescribed,
+                           double coordinate_scale) {
+  if (coordinate_scale <= 0) return 0.0;
+  double diagonal = 0;
+  const int* outer = K.outerIndexPtr();
+  const int* inner = K.innerIndexPtr();
+  const double* values = K.valuePtr();
+  for (Index j = 0; j < K.cols(); ++j) {
+    if (is_prescribed[j]) continue;
+    for (int p = outer[j]; p < outer[j + 1]; ++p)
+      if (inner[p] == j) diagonal = std::max(diagonal, std::abs(values[p]));
+  }
+  return 1e3 * std::numeric_limits<double>::epsilon() * coordinate_scale * diagonal;
+}
+
+/// The residual test's target, as the messages show it.
+std::string residual_target_text(const NewtonSettings& s, double force_scale, double target) {
+  if (s.residual_abs >= s.residual_rel * force_scale)
+    return fmt::format("{:.3e} (solver.newton.residual_abs)", target);
+  return fmt::format("{:.3e} (solver.newton.residual_rel {:g} x force scale {:.3e})", target,
+                     s.residual_rel, force_scale);
+}
+
+std::string increment_target_text(const NewtonSettings& s, double x_norm, double target) {
+  if (s.increment_abs >= s.increment_rel * x_norm)
+    return fmt::format("{:.3e} (solver.newton.increment_abs)", target);
+  return fmt::format("{:.3e} (solver.newton.increment_rel {:g} x |x| {:.3e})", target,
+                     s.increment_rel, x_norm);
 }
 
 /// Imposes dx = dx_D on the prescribed dofs of K dx = rhs: the known values are moved to the
@@ -48,6 +95,18 @@ void apply_prescribed(fem::SparseMatrix& K, const std::vector<char>& is_prescrib
 
 }  // namespace
 
+std::string_view name(Convergence c) {
+  switch (c) {
+    case Convergence::none:
+      return "none";
+    case Convergence::tolerances:
+      return "tolerances";
+    case Convergence::round_off_floor:
+      return "round-off floor";
+  }
+  return "none";
+}
+
 NewtonResult newton_solve(NonlinearProblem& problem, double t, fem::Vector& x,
                           const NewtonSettings& settings, LinearSolver& linear_solver,
                           const IterationObserver& observer, const std::function<bool()>& stop,
@@ -78,11 +137,17 @@ NewtonResult newton_solve(NonlinearProblem& problem, double t, fem::Vector& x,
   // numeric: it prepares the matrix factorised) and its iterations besides the inner solves
   // (counted as solve).
   LinearSolverTimes krylov_times;
-  double residual_reference = 0;
+  double residual_reference = 0;  // the largest ||R_free|| of the step
+  double force_scale = 0;
   double last_increment = 0;
+  // The free residual the last correction was computed from (with the first iteration's
+  // prescribed increments lifted into it): the stagnation test compares with it.
+  double corrected_residual = 0;
   const auto finish = [&](std::string failure) {
     result.failure = std::move(failure);
     result.converged = result.failure.empty();
+    if (!result.converged) result.convergence = Convergence::none;
+    result.force_scale = force_scale;
     result.linear_times = linear_solver.times() - times_before;
     result.linear_times += krylov_times;
     return result;
@@ -102,29 +167,57 @@ NewtonResult newton_solve(NonlinearProblem& problem, double t, fem::Vector& x,
     MORTISE_CHECK(R.size() == n && K.rows() == n && K.cols() == n,
                   "internal error: assembled a {}-vector and a {}x{} matrix for {} dofs", R.size(),
                   K.rows(), K.cols(), n);
-    const double r = free_norm(R, is_prescribed);
+    const ResidualNorms norms = residual_norms(R, is_prescribed);
+    const double r = norms.free;
     IterationRecord record;
     record.iteration = k;
     record.residual_norm = r;
     record.note = problem.iteration_note();
     record.assembly_seconds = assembly_seconds;
-    if (!std::isfinite(r)) {
+    if (!std::isfinite(r) || !std::isfinite(norms.prescribed)) {
       result.iterations.push_back(record);
       if (observer) observer(record);
       return finish(fmt::format("iteration {}: the residual is not finite (NaN or Inf)", k));
     }
+    // The largest free residual of the step (as R_ref before) and the current reactions.
     residual_reference = std::max(residual_reference, r);
+    force_scale = std::max(residual_reference, norms.prescribed);
     // The residual this iteration must reach (an iterative linear solver is told it).
     const double residual_target =
-        std::max(settings.residual_abs, settings.residual_rel * residual_reference);
+        std::max(settings.residual_abs, settings.residual_rel * force_scale);
+    record.residual_target = residual_target;
+    const double x_norm = x.norm();
+    const double increment_target =
+        std::max(settings.increment_abs, settings.increment_rel * x_norm);
     const bool residual_ok = r <= residual_target;
-    const bool increment_ok =
-        !settings.tests_increment() ||
-        last_increment <= std::max(settings.increment_abs, settings.increment_rel * x.norm());
+    const bool increment_ok = !settings.tests_increment() || last_increment <= increment_target;
     const bool state_ok = problem.state_converged();
+    const bool negligible = last_increment <= negligible_correction * x_norm;
+    const bool stagnates = r > stagnation_ratio * corrected_residual;
     const bool converged = k > 0 ? residual_ok && increment_ok && state_ok
-                                 : !prescribed_change && r <= settings.residual_abs && state_ok;
-    if (converged) {
+                                 : !prescribed_change && residual_ok && state_ok;
+    // Above the floor limit, a stagnation is still round-off where it is below the round-off of
+    // evaluating the residual itself (a stress-free step, whose forces are round-off: F too).
+    const bool at_floor = !converged && k > 0 && state_ok && negligible && stagnates &&
+                          (r <= floor_limit * force_scale ||
+                           r <= evaluation_roundoff(K, is_prescribed, problem.coordinate_scale()));
+    if (converged || at_floor) {
+      result.convergence = converged ? Convergence::tolerances : Convergence::round_off_floor;
+      if (at_floor) {
+        std::string unmet;
+        if (!residual_ok)
+          unmet = fmt::format("residual {:.3e} > target {}", r,
+                              residual_target_text(settings, force_scale, residual_target));
+        if (!increment_ok)
+          unmet += fmt::format("{}increment {:.3e} > target {}", unmet.empty() ? "" : ", ",
+                               last_increment,
+                               increment_target_text(settings, x_norm, increment_target));
+        result.convergence_note = fmt::format(
+            "converged at the round-off floor: {}; the last correction ({:.1e} |x|) did not "
+            "halve the residual",
+            unmet, x_norm > 0 ? last_increment / x_norm : 0.0);
+        record.note += (record.note.empty() ? "" : "  ") + result.convergence_note;
+      }
       result.iterations.push_back(record);
       if (observer) observer(record);
       return finish("");
@@ -132,10 +225,51 @@ NewtonResult newton_solve(NonlinearProblem& problem, double t, fem::Vector& x,
     if (k == settings.max_iterations) {
       result.iterations.push_back(record);
       if (observer) observer(record);
+      // Name every criterion that failed, its value and target, and what to change.
+      std::vector<std::string> failed;
+      if (!residual_ok) {
+        const double relative = x_norm > 0 ? last_increment / x_norm : 0.0;
+        std::string hint;
+        if (stagnates && negligible && r > floor_limit * force_scale)
+          hint = fmt::format(
+              "it no longer decreases with corrections at round-off ({:.1e} |x|), at {:.1e} of the "
+              "force scale, far above round-off: the tangent does not fit the residual (a "
+              "linearisation error), or the model is singular",
+              relative, force_scale > 0 ? r / force_scale : 0.0);
+        else if (stagnates && negligible)
+          hint = fmt::format(
+              "it is at its round-off floor (the last correction, {:.1e} |x|, did not halve it)",
+              relative);
+        else if (stagnates)
+          hint = fmt::format(
+              "it no longer decreases, and the last correction ({:.1e} |x|) is above round-off "
+              "(sqrt(eps) |x|): if {:.1e} is the model's round-off level, raise "
+              "solver.newton.residual_rel to {:.0e} or set solver.newton.residual_abs to {:.0e}; "
+              "otherwise the tangent may be inconsistent or the step too large",
+              relative, r, force_scale > 0 ? 2 * r / force_scale : 0.0, 2 * r);
+        else
+          hint = fmt::format(
+              "it still decreases: raise solver.newton.max_iterations ({}) or take smaller steps "
+              "(steps.n_steps or steps.times)",
+              settings.max_iterations);
+        failed.push_back(fmt::format("residual {:.3e} > target {}: {}", r,
+                                     residual_target_text(settings, force_scale, residual_target),
+                                     hint));
+      }
+      if (!increment_ok)
+        failed.push_back(
+            fmt::format("increment {:.3e} > target {}: raise solver.newton.increment_rel or "
+                        "solver.newton.increment_abs (0 for both turns the test off)",
+                        last_increment, increment_target_text(settings, x_norm, increment_target)));
+      if (!state_ok)
+        failed.push_back(fmt::format(
+            "the active set still changes: take smaller steps (steps.n_steps or steps.times) or "
+            "raise solver.newton.max_iterations ({})",
+            settings.max_iterations));
+      std::string reasons;
+      for (const std::string& f : failed) reasons += (reasons.empty() ? "" : "; ") + f;
       return finish(
-          fmt::format("no convergence in {} iterations (residual {:.3e}, last increment {:.3e}{})",
-                      settings.max_iterations, r, last_increment,
-                      state_ok ? "" : ", the active set still changes"));
+          fmt::format("no convergence in {} iterations: {}", settings.max_iterations, reasons));
     }
     // K dx = -R with the prescribed increments (first iteration only) moved to the right.
     rhs = -R;
@@ -143,7 +277,11 @@ NewtonResult newton_solve(NonlinearProblem& problem, double t, fem::Vector& x,
       problem.multiply(K, dx_prescribed, dx);
       rhs -= dx;
     }
-    for (const Index d : prescribed.dofs) rhs[d] = k == 0 ? dx_prescribed[d] : 0.0;
+    for (const Index d : prescribed.dofs) rhs[d] = 0.0;
+    // The free residual this correction reduces (at k = 0 with the prescribed increments lifted).
+    corrected_residual = k == 0 && prescribed_change ? rhs.norm() : r;
+    if (k == 0)
+      for (const Index d : prescribed.dofs) rhs[d] = dx_prescribed[d];
     apply_prescribed(K, is_prescribed);
     const LinearSolverTimes linear_before = linear_solver.times();
     record.unknowns = K.rows();
@@ -241,6 +379,14 @@ SteppingResult run_steps(NonlinearProblem& problem, fem::Vector& x, const Steppi
                                      observer.stop, &tangent);
       result.assembly_seconds += nr.assembly_seconds;
       result.linear_times += nr.linear_times;
+      if (nr.converged) {
+        // A converged state the problem does not accept fails like a diverged one.
+        std::string refused = problem.accept_step(t_next, x_try);
+        if (!refused.empty()) {
+          nr.converged = false;
+          nr.failure = std::move(refused);
+        }
+      }
       if (nr.converged) {
         problem.commit_step();
         if (steps.extrapolate) {

@@ -2,20 +2,38 @@
 // Newton-Raphson for one load step, with prescribed-displacement lifting, and load stepping with
 // cutback.
 //
-// Convergence rule (one rule, documented in docs/input.md `solver.newton`): iteration k is
-// converged when
-//   1. ||R_k|| <= max(residual_abs, residual_rel * R_ref), R_ref the largest ||R|| of the step so
-//      far (norms over the free dofs), and
+// Convergence rule (one rule, documented in docs/input.md `solver.newton`). Norms are Euclidean,
+// ||R|| over the free dofs. The step's force scale F is the larger of the largest ||R|| of the
+// step so far and the current reactions (||R|| over the prescribed dofs): forces of the model
+// itself, so the same model in other units (moduli and loads times 1e6) converges in the same
+// iterations, and a displacement-driven step (R = 0 before its first correction) is measured
+// against its reactions. Iteration k is converged by its tolerances when
+//   1. ||R_k|| <= max(residual_abs, residual_rel * F) (residual_abs 0, off, by default), and
 //   2. if an increment tolerance is set (increment_abs > 0 or increment_rel > 0), the last
 //      correction satisfies ||dx_{k-1}|| <= max(increment_abs, increment_rel * ||x_k||), and
 //   3. the problem's state has settled (NonlinearProblem::state_converged(): e.g. the contact
 //      active set did not change).
-// k = 0 counts only when the step prescribes no change and ||R_0|| <= residual_abs. The
-// increment test is off by default: a correction whose size is round-off of an ill-conditioned
-// solve (saddle points) can stay above a tight increment tolerance forever, and a linear problem
-// then needs one solve, not two.
+// k = 0 counts only when the step prescribes no change (then 1. and 3. decide: a step that
+// changes nothing costs no iteration).
+// It is converged at the round-off floor (k >= 1, the state settled) when 1. or 2. fails but
+// the last correction was negligible, ||dx_{k-1}|| <= sqrt(eps) ||x_k||, and did not halve the
+// residual it was computed from (||R_k|| > 0.5 ||R_{k-1}||, with the prescribed increments lifted
+// into R_0), and ||R_k|| <= max(1e-5 F, 1e3 eps |X| max K_ii) (|X| the largest reference
+// coordinate, NonlinearProblem::coordinate_scale(): the second bound is the round-off of
+// evaluating a residual at all, which decides a stress-free step whose F is itself round-off; a
+// stagnation above both is a tangent that does not fit the residual, not round-off: it fails, and
+// the message says so). With a consistent tangent the error after a correction dx is
+// O(||dx||^2 / ||x||):
+// round-off of the state once ||dx|| <= sqrt(eps) ||x||. A residual that such a correction does
+// not reduce is round-off of its evaluation (about eps times a stiffness times the coordinates:
+// it grows with the stiffness and is no fixed fraction of F, 1e-7 F at a stiffness ratio of
+// 1e8), and the corrections computed from it are round-off of the solve (the multipliers of a
+// saddle point). Such a solve reports Convergence::round_off_floor and says which test it could
+// not meet. A failed solve names the tests that failed (residual, increment, active set) with
+// their values and targets and the input key to change.
 #include <functional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "mortise/solver/linear_solver.h"
@@ -25,10 +43,10 @@ namespace mortise::solver {
 
 struct NewtonSettings {
   int max_iterations = 25;
-  double residual_abs = 1e-10;
-  double residual_rel = 1e-10;
-  double increment_abs = 0.0;  ///< 0: not tested
-  double increment_rel = 0.0;  ///< 0: not tested
+  double residual_abs = 0.0;    ///< in the residual's units; 0: only the relative test
+  double residual_rel = 1e-10;  ///< relative to the step's force scale
+  double increment_abs = 0.0;   ///< 0: not tested
+  double increment_rel = 0.0;   ///< 0: not tested
   bool tests_increment() const { return increment_abs > 0.0 || increment_rel > 0.0; }
   /// Use the problem's preconditioner where it offers one (NonlinearProblem::preconditioner():
   /// condensed contact), solving by FGMRES; false: always factorise the tangent (input
@@ -38,9 +56,12 @@ struct NewtonSettings {
 
 struct IterationRecord {
   int iteration = 0;
-  double residual_norm = 0;     ///< ||R_free|| at the start of the iteration
-  double increment_norm = 0;    ///< ||dx|| of the iteration's correction (0 for the last record)
-  std::string note;             ///< the problem's iteration_note() after its assembly
+  double residual_norm = 0;    ///< ||R_free|| at the start of the iteration
+  double increment_norm = 0;   ///< ||dx|| of the iteration's correction (0 for the last record)
+  double residual_target = 0;  ///< max(residual_abs, residual_rel * force scale) it had to meet
+  /// The problem's iteration_note() after its assembly; on the record where the solve converged
+  /// at the round-off floor, followed by Newton's note saying so.
+  std::string note;
   double assembly_seconds = 0;  ///< assembling R (and K) at the start of the iteration
   /// Factorisation and solve of the iteration's correction (zero for the last record).
   LinearSolverTimes linear_times;
@@ -51,10 +72,25 @@ struct IterationRecord {
   int fgmres_iterations = 0;
 };
 
+/// How a Newton solve ended.
+enum class Convergence {
+  none,             ///< not converged (NewtonResult::failure says why)
+  tolerances,       ///< every test met
+  round_off_floor,  ///< a tolerance unmet, but the iteration stagnated at round-off
+};
+/// "none", "tolerances", "round-off floor" (summary.json steps[].convergence).
+std::string_view name(Convergence c);
+
 struct NewtonResult {
   bool converged = false;
+  Convergence convergence = Convergence::none;
+  /// For Convergence::round_off_floor: which test was unmet, with values and targets.
+  std::string convergence_note;
+  double force_scale = 0;  ///< the step's force scale F at the last iteration
   std::vector<IterationRecord> iterations;
-  std::string failure;  ///< why it failed ("" when converged)
+  /// Why it failed ("" when converged): the criteria that failed, their values and targets,
+  /// and the input key to change.
+  std::string failure;
   std::string linear_backend;
   LinearSolverTimes linear_times;  ///< of this Newton solve
   double assembly_seconds = 0;     ///< of this Newton solve

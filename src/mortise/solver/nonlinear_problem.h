@@ -62,6 +62,14 @@ class NonlinearProblem {
   virtual bool state_converged() const { return true; }
   /// A short note for the iteration log (e.g. "active 25 (+3/-0)"); empty by default.
   virtual std::string iteration_note() const { return {}; }
+  /// The largest magnitude of the model's reference coordinates (0: unknown). Newton takes a
+  /// residual of about eps times it times the tangent's largest diagonal entry for round-off
+  /// (the residual of a stress-free state: a rigid motion before contact).
+  virtual double coordinate_scale() const { return 0.0; }
+  /// Newton converged at x for time t: whether the state is admissible as the step's result.
+  /// Empty: accepted; else why not (e.g. bodies that passed through each other), and the step is
+  /// treated as failed: reset_step(), then cut back. Called before commit_step().
+  virtual std::string accept_step(double /*t*/, const fem::Vector& /*x*/) { return {}; }
   /// The step converged: its state becomes the start of the next step.
   virtual void commit_step() {}
   /// The step failed: return to the last committed state (a cutback follows).

@@ -313,4 +313,15 @@ Vec3 TyingInterface::slave_force(std::span<const double> z) const {
   return -f;
 }
 
+void TyingInterface::add_residual_forces(std::span<const double> z, std::span<double> f) const {
+  MORTISE_CHECK(z.size() == 3 * static_cast<std::size_t>(G.rows()),
+                "internal error: interface '{}' has {} multiplier nodes, got {} values", name,
+                G.rows(), z.size());
+  for (Index r = 0; r < G.rows(); ++r)
+    for (RowMatrix::InnerIterator it(G, r); it; ++it) {
+      const std::size_t node = static_cast<std::size_t>(columns[it.col()]);
+      for (int k = 0; k < 3; ++k) f[3 * node + k] += it.value() * z[3 * r + k];
+    }
+}
+
 }  // namespace mortise::tying

@@ -77,6 +77,10 @@ struct TyingInterface {
   std::vector<double> multipliers(std::span<const double> R) const;
   /// Total force the tying exerts on the slave side: -(G^T z) summed over the slave nodes.
   Vec3 slave_force(std::span<const double> z) const;
+  /// Adds what the tying adds to the structure's residual, G^T z (3 per kept node in z), to `f`
+  /// (3 per mesh node): on the slave, removed and master nodes of the constraint columns. The
+  /// force the tying exerts on a node is its negative.
+  void add_residual_forces(std::span<const double> z, std::span<double> f) const;
 
   // Internal: the kept-kept block in solving order (triangular after this ordering).
   std::vector<Index> solve_order;  ///< rows of G in an order where each depends on earlier ones
