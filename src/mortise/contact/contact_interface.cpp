@@ -1,5 +1,6 @@
 #include "mortise/contact/contact_interface.h"
 
+#include "mortise/contact/contact_law.h"
 #include "mortise/contact/feature_coupling.h"
 #include "mortise/contact/formulation.h"
 #include "mortise/contact/geometric_gap.h"
@@ -327,18 +328,9 @@ void ContactInterface::evaluate(std::span<const double> u, std::span<const doubl
     const double D = values.D[j];
     bool a = false;
     if (!excluded_[j] && covered(j, D)) {
-      if (!evaluated_) {
-        a = values.gap[j] / D <= initial_gap_;
-      } else {
-        // A node whose NCP value is within round-off of zero (gap and pressure both ~0: it just
-        // touches) keeps its previous state; either state solves the conditions there, and
-        // deciding on the sign of round-off made the active set cycle (bodies closing a gap
-        // exactly at the end of a step). The band is 1e-10 of a pressure E* (= c_n h) on D_jj.
-        const double zn = z_[j].dot(values.normal[j]);
-        const double ncp = D * zn - c_node_[j] * values.gap[j];
-        const double band = 1e-10 * c_node_[j] * h * D;
-        a = ncp > band || (previous_active_[j] && ncp >= -band);
-      }
+      const NodeState state{D, values.gap[j], values.normal[j], z_[j], c_node_[j]};
+      a = evaluated_ ? FrictionlessLaw::active(state, h, previous_active_[j] != 0)
+                     : FrictionlessLaw::initially_active(state, initial_gap_);
     }
     active_[j] = a ? 1 : 0;
   }
@@ -416,13 +408,63 @@ void merge(std::vector<std::pair<Index, double>>& v) {
   v.resize(n);
 }
 
-/// The condensed normal row rn of an active node: c_n (g + dg dd) = 0, replacing the node's
-/// momentum row (both condensations share it).
-void add_normal_row(RowOperator& out, Index rn, const SparseRow& dgap, double c_n, double gap) {
-  out.dL.emplace_back(rn, rn, -1.0);
-  for (std::size_t k = 0; k < dgap.dof.size(); ++k)
-    out.E.emplace_back(rn, dgap.dof[k], c_n * dgap.value[k]);
-  out.e.emplace_back(rn, c_n * gap);
+/// T's rows of the quadratic basis transformation (Ntilde_j = sum_i T_ji N_i): self, and alpha
+/// at the edges of a vertex; the identity on linear faces.
+std::vector<std::vector<std::pair<Index, double>>> transformation_rows(const ContactSurfaces& s) {
+  std::vector<std::vector<std::pair<Index, double>>> T(s.n_slave());
+  for (Index j = 0; j < s.n_slave(); ++j) T[j].push_back({j, 1.0});
+  for (const mortar::EdgeTransformation& e : s.edges) {
+    T[e.mid][0].second = 1.0 - 2.0 * e.alpha;
+    T[e.vertex[0]].push_back({e.mid, e.alpha});
+    T[e.vertex[1]].push_back({e.mid, e.alpha});
+  }
+  return T;
+}
+
+/// D^N = D T^-T in closed form per transformed edge: a D entry of column i (Ntilde_i) is a force
+/// on node i scaled by 1 / (1 - 2 alpha) and, where i is a transformed edge's mid node, a force
+/// -alpha / (1 - 2 alpha) times it on each of the edge's vertices.
+class TransformedForces {
+ public:
+  explicit TransformedForces(const ContactSurfaces& s)
+      : s_(s), scale_(s.n_slave(), 1.0), edge_of_(s.n_slave(), -1) {
+    for (std::size_t e = 0; e < s.edges.size(); ++e) {
+      scale_[s.edges[e].mid] = 1.0 / (1.0 - 2.0 * s.edges[e].alpha);
+      edge_of_[s.edges[e].mid] = static_cast<int>(e);
+    }
+  }
+  /// Calls add(slave node, force coefficient) for the D entry `value` of column i.
+  template <class Add>
+  void distribute(Index i, double value, Add&& add) const {
+    add(i, value * scale_[i]);
+    if (edge_of_[i] >= 0) {
+      const mortar::EdgeTransformation& e = s_.edges[edge_of_[i]];
+      const double c = -value * e.alpha / (1.0 - 2.0 * e.alpha);
+      add(e.vertex[0], c);
+      add(e.vertex[1], c);
+    }
+  }
+
+ private:
+  const ContactSurfaces& s_;
+  std::vector<double> scale_;
+  std::vector<int> edge_of_;
+};
+
+/// A law row of an active node written as condensed row r, replacing the node's momentum row:
+/// s (R - a . z + a . z_new + b du) = 0 with s = 1 for gap rows and -D_jj for multiplier rows
+/// (a traction times -D_jj: the force of the row it replaces). `z_terms(s, a)` writes s a . z_new
+/// through the condensation's multiplier weights.
+template <class ZTerms>
+void add_condensed_row(RowOperator& out, Index r, const LawRow& row, double D, const Vec3& z,
+                       ZTerms&& z_terms) {
+  const double s = row.kind == LawRow::Kind::gap ? 1.0 : -D;
+  out.dL.emplace_back(r, r, -1.0);
+  z_terms(s, row.a);
+  for (std::size_t k = 0; k < row.b.dof.size(); ++k)
+    out.E.emplace_back(r, row.b.dof[k], s * row.b.value[k]);
+  const double e = row.R - row.a.dot(z);
+  if (e != 0.0) out.e.emplace_back(r, s * e);
 }
 
 }  // namespace
@@ -438,12 +480,7 @@ MultiplierCondensation condense_multipliers(const ContactSurfaces& s, const Cont
   // nodes. Off-diagonal D entries at round-off (1e-12 of the row's largest: the consistent dual
   // basis makes the surface rows biorthogonal, the 1D dual basis the line rows of a fully
   // covered straight segment) are dropped: they would chain whole surfaces into one block.
-  std::vector<double> scale(ns, 1.0);
-  std::vector<int> edge_of(ns, -1);
-  for (std::size_t e = 0; e < s.edges.size(); ++e) {
-    scale[s.edges[e].mid] = 1.0 / (1.0 - 2.0 * s.edges[e].alpha);
-    edge_of[s.edges[e].mid] = static_cast<int>(e);
-  }
+  const TransformedForces transformed(s);
   mc.force_rows.assign(ns, {});
   for (Index j = 0; j < ns; ++j) {
     if (!active[j]) continue;  // z_j = 0
@@ -456,13 +493,9 @@ MultiplierCondensation condense_multipliers(const ContactSurfaces& s, const Cont
     for (RowMatrix::InnerIterator it(g.D_matrix, j); it; ++it) {
       const Index i = it.col();
       if (i != j && std::abs(it.value()) <= tiny) continue;
-      mc.force_rows[i].push_back({j, it.value() * scale[i]});
-      if (edge_of[i] >= 0) {
-        const mortar::EdgeTransformation& e = s.edges[edge_of[i]];
-        const double c = -it.value() * e.alpha / (1.0 - 2.0 * e.alpha);
-        mc.force_rows[e.vertex[0]].push_back({j, c});
-        mc.force_rows[e.vertex[1]].push_back({j, c});
-      }
+      transformed.distribute(i, it.value(), [&](Index k, double f) {
+        mc.force_rows[k].push_back({j, f});
+      });
     }
     for (RowMatrix::InnerIterator it(g.D_feature, j); it; ++it) {
       const Index k = it.col();
@@ -616,30 +649,23 @@ void condensed_rows(const ContactSurfaces& s, const ContactGeometry& g,
             out.dL.emplace_back(dof(i, c), dof(k, c), -f * w);
     }
   }
+  NodeRows rows;
   for (Index j = 0; j < ns; ++j) {
     if (!active[j]) continue;
     const double D = g.D[j];
     const std::array<int, 3> slot = row_slots(g.normal[j], g.frame[j].t1, prescribed[j]);
-    // Normal row: c_n (g + dg dd) = 0.
-    const Index rn = dof(j, slot[0]);
-    add_normal_row(out, rn, g.dgap[j], c_node[j], g.gap[j]);
-    // Tangential rows, scaled by -D_jj: D t . W y - D z . dt dd = 0 (t . z_new + z . dt dd = 0).
-    for (int a = 1; a <= 2; ++a) {
-      const int c_slot = slot[a];
-      if (!free(j, c_slot)) continue;  // the solver prescribes this row
-      const Index r = dof(j, c_slot);
-      const Vec3& t = a == 1 ? g.frame[j].t1 : g.frame[j].t2;
-      out.dL.emplace_back(r, r, -1.0);
-      for (int c = 0; c < 3; ++c)
-        if (free(j, c) && t[c] != 0.0)
-          for (const auto& [k, w] : mc.weights[c][j])
-            out.dL.emplace_back(r, dof(k, c), D * t[c] * w);
-      for (const ContactGeometry::FrameDerivative& d : g.dframe[j]) {
-        const Mat3& dt = a == 1 ? d.dt1 : d.dt2;
-        const Eigen::RowVector3d zdt = z[j].transpose() * dt;
-        for (int b = 0; b < 3; ++b)
-          if (zdt[b] != 0.0) out.E.emplace_back(r, 3 * d.node + b, -D * zdt[b]);
-      }
+    FrictionlessLaw::rows(g, j, z[j], c_node[j], true, rows);
+    // The normal row goes to slot[0]; a tangential row whose slot the solver prescribes is left
+    // to it. z_new[c] = -W_j y per free component c.
+    for (int k = 0; k < 3; ++k) {
+      if (k > 0 && !free(j, slot[k])) continue;
+      const Index r = dof(j, slot[k]);
+      add_condensed_row(out, r, rows.row[k], D, z[j], [&](double scale, const Vec3& a) {
+        for (int c = 0; c < 3; ++c)
+          if (free(j, c) && a[c] != 0.0)
+            for (const auto& [i, w] : mc.weights[c][j])
+              out.dL.emplace_back(r, dof(i, c), -scale * a[c] * w);
+      });
     }
     // Master rows: y_m - sum_j M_jm z_j = y_m + sum_j M_jm W_j y.
     for (RowMatrix::InnerIterator it(g.M, j); it; ++it) {
@@ -674,14 +700,8 @@ void ContactInterface::condensation(RowOperator& out) const {
   }
   const Index ns = n_slave();
   const ContactGeometry& g = geometry_;
-  // T's rows (Ntilde_j = sum_i T_ji N_i): self, and alpha at the edges of a vertex.
-  std::vector<std::vector<std::pair<Index, double>>> T(ns);
-  for (Index j = 0; j < ns; ++j) T[j].push_back({j, 1.0});
-  for (const mortar::EdgeTransformation& e : surfaces_.edges) {
-    T[e.mid][0].second = 1.0 - 2.0 * e.alpha;
-    T[e.vertex[0]].push_back({e.mid, e.alpha});
-    T[e.vertex[1]].push_back({e.mid, e.alpha});
-  }
+  const auto T = transformation_rows(surfaces_);
+  NodeRows rows;
   const auto free = [&](Index i, int c) { return !((prescribed_[i] >> c) & 1u); };
   const auto dof = [&](Index j, int c) { return 3 * surfaces_.slave_nodes[j] + c; };
   for (Index j = 0; j < ns; ++j) {
@@ -695,27 +715,20 @@ void ContactInterface::condensation(RowOperator& out) const {
     }
     const double D = g.D[j];
     const std::array<int, 3> slot = slots(j);
-    // Normal row: c_n (g + dg dd) = 0.
-    const Index rn = dof(j, slot[0]);
-    add_normal_row(out, rn, g.dgap[j], c_node_[j], g.gap[j]);
-    // Tangential rows: t . W - D z . dt dd = -t . W(R).
-    for (int a = 1; a <= 2; ++a) {
-      const int c_slot = slot[a];
-      if (!free(j, c_slot)) continue;  // the solver prescribes this row
-      const Index r = dof(j, c_slot);
-      const Vec3& t = a == 1 ? g.frame[j].t1 : g.frame[j].t2;
-      out.dL.emplace_back(r, r, -1.0);
-      for (const auto& [i, tji] : T[j])
-        if (active_[i])
-          for (int c = 0; c < 3; ++c)
-            if (free(j, c) && free(i, c) && t[c] != 0.0)
-              out.dL.emplace_back(r, dof(i, c), t[c] * tji);
-      for (const ContactGeometry::FrameDerivative& d : g.dframe[j]) {
-        const Mat3& dt = a == 1 ? d.dt1 : d.dt2;
-        const Eigen::RowVector3d zdt = z_[j].transpose() * dt;
-        for (int b = 0; b < 3; ++b)
-          if (zdt[b] != 0.0) out.E.emplace_back(r, 3 * d.node + b, -D * zdt[b]);
-      }
+    FrictionlessLaw::rows(g, j, z_[j], c_node_[j], true, rows);
+    // z_new[c] = -(1 / D_jj) sum_i T_ji y_i[c]: a multiplier row's s = -D_jj cancels 1 / D_jj.
+    for (int k = 0; k < 3; ++k) {
+      if (k > 0 && !free(j, slot[k])) continue;  // the solver prescribes this row
+      const Index r = dof(j, slot[k]);
+      const bool multiplier_row = rows.row[k].kind == LawRow::Kind::multiplier;
+      add_condensed_row(out, r, rows.row[k], D, z_[j], [&](double scale, const Vec3& a) {
+        for (const auto& [i, tji] : T[j])
+          if (active_[i])
+            for (int c = 0; c < 3; ++c)
+              if (free(j, c) && free(i, c) && a[c] != 0.0)
+                out.dL.emplace_back(r, dof(i, c),
+                                    multiplier_row ? a[c] * tji : -scale * a[c] * tji / D);
+      });
     }
     // Master rows: + (M_jl / D_jj) W_j.
     for (RowMatrix::InnerIterator it(g.M, j); it; ++it) {
@@ -766,13 +779,7 @@ void ContactInterface::recover(std::span<const double> y) {
     return;
   }
   const Index ns = n_slave();
-  std::vector<std::vector<std::pair<Index, double>>> T(ns);
-  for (Index j = 0; j < ns; ++j) T[j].push_back({j, 1.0});
-  for (const mortar::EdgeTransformation& e : surfaces_.edges) {
-    T[e.mid][0].second = 1.0 - 2.0 * e.alpha;
-    T[e.vertex[0]].push_back({e.mid, e.alpha});
-    T[e.vertex[1]].push_back({e.mid, e.alpha});
-  }
+  const auto T = transformation_rows(surfaces_);
   for (Index j = 0; j < ns; ++j) {
     z_[j].setZero();
     if (!active_[j]) continue;
@@ -791,12 +798,8 @@ void ContactInterface::saddle_blocks(SaddleBlocks& out) const {
   const Index ns = n_slave();
   const ContactGeometry& g = geometry_;
   // D^N = D T^-T (closed form per transformed edge), -M.
-  std::vector<double> scale(ns, 1.0);
-  std::vector<int> edge_of(ns, -1);
-  for (std::size_t e = 0; e < surfaces_.edges.size(); ++e) {
-    scale[surfaces_.edges[e].mid] = 1.0 / (1.0 - 2.0 * surfaces_.edges[e].alpha);
-    edge_of[surfaces_.edges[e].mid] = static_cast<int>(e);
-  }
+  const TransformedForces transformed(surfaces_);
+  NodeRows rows;
   out.r_z.assign(3 * ns, 0.0);
   const auto add_force = [&](Index row_node, Index j, double value) {
     for (int c = 0; c < 3; ++c) {
@@ -805,43 +808,27 @@ void ContactInterface::saddle_blocks(SaddleBlocks& out) const {
     }
   };
   for (Index j = 0; j < ns; ++j) {
-    for (RowMatrix::InnerIterator it(g.D_matrix, j); it; ++it) {
-      const Index i = it.col();
-      add_force(surfaces_.slave_nodes[i], j, it.value() * scale[i]);
-      if (edge_of[i] >= 0) {
-        const mortar::EdgeTransformation& e = surfaces_.edges[edge_of[i]];
-        const double c = -it.value() * e.alpha / (1.0 - 2.0 * e.alpha);
-        add_force(surfaces_.slave_nodes[e.vertex[0]], j, c);
-        add_force(surfaces_.slave_nodes[e.vertex[1]], j, c);
-      }
-    }
+    for (RowMatrix::InnerIterator it(g.D_matrix, j); it; ++it)
+      transformed.distribute(it.col(), it.value(),
+                             [&](Index k, double f) { add_force(surfaces_.slave_nodes[k], j, f); });
     for (RowMatrix::InnerIterator it(g.D_feature, j); it; ++it)
       add_force(surfaces_.slave_nodes[it.col()], j, it.value());
     for (RowMatrix::InnerIterator it(g.M, j); it; ++it)
       add_force(surfaces_.master_nodes[it.col()], j, -it.value());
+    // The law's rows as multiplier rows 3j + k: gap rows as they are, multiplier rows scaled
+    // by D_jj (h^2 where D_jj vanishes: an uncovered node's z = 0 stays regular).
     const double h = surfaces_.h;
     const double s = g.D[j] > 1e-10 * h * h ? g.D[j] : h * h;
-    if (!active_[j]) {
-      for (int c = 0; c < 3; ++c) {
-        out.Cz.emplace_back(3 * j + c, 3 * j + c, s);
-        out.r_z[3 * j + c] = s * z_[j][c];
-      }
-      continue;
-    }
-    for (std::size_t k = 0; k < g.dgap[j].dof.size(); ++k)
-      out.Cu.emplace_back(3 * j, g.dgap[j].dof[k], c_node_[j] * g.dgap[j].value[k]);
-    out.r_z[3 * j] = c_node_[j] * g.gap[j];
-    for (int a = 1; a <= 2; ++a) {
-      const Vec3& t = a == 1 ? g.frame[j].t1 : g.frame[j].t2;
+    FrictionlessLaw::rows(g, j, z_[j], c_node_[j], active_[j] != 0, rows);
+    for (int k = 0; k < 3; ++k) {
+      const LawRow& row = rows.row[k];
+      const Index r = 3 * j + k;
+      const double sk = row.kind == LawRow::Kind::gap ? 1.0 : s;
       for (int c = 0; c < 3; ++c)
-        if (t[c] != 0.0) out.Cz.emplace_back(3 * j + a, 3 * j + c, s * t[c]);
-      out.r_z[3 * j + a] = s * t.dot(z_[j]);
-      for (const ContactGeometry::FrameDerivative& d : g.dframe[j]) {
-        const Mat3& dt = a == 1 ? d.dt1 : d.dt2;
-        const Eigen::RowVector3d zdt = z_[j].transpose() * dt;
-        for (int b = 0; b < 3; ++b)
-          if (zdt[b] != 0.0) out.Cu.emplace_back(3 * j + a, 3 * d.node + b, s * zdt[b]);
-      }
+        if (row.a[c] != 0.0) out.Cz.emplace_back(r, 3 * j + c, sk * row.a[c]);
+      for (std::size_t m = 0; m < row.b.dof.size(); ++m)
+        out.Cu.emplace_back(r, row.b.dof[m], sk * row.b.value[m]);
+      out.r_z[r] = sk * row.R;
     }
   }
 }
