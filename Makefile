@@ -58,7 +58,7 @@ asan: setup
 # tie condensation T^T K T, the in-place system sum), with more threads than cores; clang +
 # libomp + Archer (the tsan presets).
 TSAN_TESTS := tsan_canary problem_solid_model_test problem_stress_strain_test fem_sparsity_test mesh_validate_test \
-  contact_contact_geometry_test solver_petsc_solver_test solver_tie_condensation_test fem_pattern_sum_test
+  contact_contact_evaluation_test solver_petsc_solver_test solver_tie_condensation_test fem_pattern_sum_test
 tsan: setup
 	@cmake --preset tsan >/dev/null
 	@cmake --build --preset tsan -j $(JOBS) --target $(TSAN_TESTS)

@@ -24,7 +24,7 @@
 #include <vector>
 
 #include "mortise/base/timer.h"
-#include "mortise/contact/contact_geometry.h"
+#include "mortise/contact/contact_evaluation.h"
 #include "mortise/contact/formulation.h"
 #include "mortise/input/input_reader.h"
 #include "mortise/mesh/box_generator.h"

@@ -2,7 +2,7 @@
 // touching and offset surfaces, and the derivative rows of the weighted gaps and the contact
 // stiffness K_c = d(D^N^T z - M^T z)/du against central finite differences, on distorted,
 // non-matching, partly overlapping (rim) slave/master patches of every face type.
-#include "mortise/contact/contact_geometry.h"
+#include "mortise/contact/contact_evaluation.h"
 
 #include <gtest/gtest.h>
 

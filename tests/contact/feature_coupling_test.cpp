@@ -4,6 +4,7 @@
 // non-matching patches of every face type, with dual and standard multipliers.
 #include "mortise/contact/feature_coupling.h"
 
+#include "mortise/contact/contact_evaluation.h"
 #include "mortise/contact/contact_interface.h"
 #include "mortise/contact/formulation.h"
 

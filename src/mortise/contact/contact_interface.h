@@ -30,7 +30,7 @@
 #include <utility>
 #include <vector>
 
-#include "mortise/contact/contact_geometry.h"
+#include "mortise/contact/contact_evaluation.h"
 #include "mortise/contact/contact_settings.h"
 #include "mortise/contact/geometric_gap.h"
 #include "mortise/fem/sparsity.h"

@@ -11,21 +11,11 @@
 #include "mortise/base/log.h"
 #include "mortise/base/timer.h"
 #include "mortise/problem/checks.h"
+#include "mortise/problem/interface_specs.h"
 #include "mortise/solver/processes.h"
 
 namespace mortise::problem {
 namespace {
-
-std::vector<const mesh::SideSet*> side_sets(const mesh::Mesh& mesh,
-                                            const std::vector<input::Reference>& refs) {
-  std::vector<const mesh::SideSet*> sets;
-  for (const input::Reference& r : refs) {
-    const mesh::SideSet* s = mesh.find_side_set(r.name);
-    if (!s) throw InputError(r.where, r.key_path, fmt::format("no side set named '{}'", r.name));
-    sets.push_back(s);
-  }
-  return sets;
-}
 
 /// The exchange of a tie's set-up over the processes (mortar::MortarShare).
 std::optional<std::string> exchange_tie_faces(const std::optional<std::string>& failure,
@@ -69,160 +59,110 @@ std::optional<std::string> exchange_contact_faces(const std::optional<std::strin
 InterfaceSystem::InterfaceSystem(const input::ProblemConfig& config, const mesh::Mesh& mesh,
                                  SolidModel& model)
     : solid_(model), mesh_(mesh) {
-  // Nodes each interface touches (slave and master), and the Dirichlet nodes.
-  std::vector<std::vector<Index>> touched;
-  for (const input::InterfaceConfig& ic : config.interfaces) {
-    auto nodes = tying::surface_nodes(mesh, side_sets(mesh, ic.slave));
-    const auto master = tying::surface_nodes(mesh, side_sets(mesh, ic.master));
-    nodes.insert(nodes.end(), master.begin(), master.end());
-    touched.push_back(std::move(nodes));
-  }
-  std::vector<Index> dirichlet;
-  for (const DisplacementCondition& c : model.description().conditions)
-    dirichlet.insert(dirichlet.end(), c.nodes.begin(), c.nodes.end());
-
+  const InterfaceContext context = interface_context(config, mesh, model);
   for (std::size_t i = 0; i < config.interfaces.size(); ++i) {
-    const input::InterfaceConfig& ic = config.interfaces[i];
-    names_.push_back(ic.name);
-    if (ic.kind == input::InterfaceKind::contact) continue;  // below, once the ties are known
-    tying::TyingSpec spec;
-    spec.name = ic.name;
-    spec.slave = side_sets(mesh, ic.slave);
-    spec.master = side_sets(mesh, ic.master);
-    spec.multiplier = ic.multiplier;
-    spec.crosspoints = ic.crosspoints;
-    for (const input::Reference& r : ic.no_multiplier) {
-      const auto nodes = nodes_of_set(mesh, r);
-      spec.explicit_no_multiplier.insert(spec.explicit_no_multiplier.end(), nodes.begin(),
-                                         nodes.end());
-    }
-    spec.integration_degree = ic.integration_degree;
-    spec.search.relative_enlargement = ic.search_margin;
-    spec.condense = ic.solution == solver::ConstraintSolution::condensation;
-    if (solver::process_count() > 1) {
-      spec.process = solver::process_rank();
-      spec.processes = solver::process_count();
-      spec.exchange = exchange_tie_faces;
-    }
-    std::vector<Index> constrained = dirichlet;
-    for (std::size_t j = 0; j < touched.size(); ++j)
-      if (j != i) constrained.insert(constrained.end(), touched[j].begin(), touched[j].end());
-    std::sort(constrained.begin(), constrained.end());
-    constrained.erase(std::unique(constrained.begin(), constrained.end()), constrained.end());
-    ties_.push_back(tying::build_tying_interface(mesh, spec, constrained));
-    tie_solution_.push_back(ic.solution);
-    const tying::TyingInterface& ti = ties_.back();
-    log::info(
-        "interface {}: {} slave faces, {} master faces, {} multiplier nodes, {} without "
-        "(crosspoints/crosslines), {}{}",
-        ti.name, ti.slave_faces.size(), ti.master_faces.size(), ti.kept.size(), ti.removed.size(),
-        solver::name(ic.solution),
-        ti.faces_without_multiplier.empty() ? ""
-                                            : fmt::format(", {} slave faces lost all multipliers",
-                                                          ti.faces_without_multiplier.size()));
-    if (ti.mean_slave_size > 1.5 * ti.mean_master_size)
-      log::warning(
-          "interface {}: the slave side is coarser than the master side (mean face size {:.3g} "
-          "vs {:.3g}); each slave multiplier then couples to many master nodes and condensation "
-          "fills the matrix: make the finer side the slave (swap `slave` and `master`)",
-          ti.name, ti.mean_slave_size, ti.mean_master_size);
+    names_.push_back(config.interfaces[i].name);
+    if (config.interfaces[i].kind == input::InterfaceKind::tying)
+      add_tie(config.interfaces[i], i, context);
   }
-
-  // Contact interfaces. Their nodes must not be tied slave dofs, and a contact slave node must
-  // not belong to a tying interface at all (no crosspoint treatment between the two).
-  std::vector<unsigned char> prescribed_mask(mesh.n_nodes(), 0);
-  for (const DisplacementCondition& c : model.description().conditions)
-    for (Index node : c.nodes)
-      for (int k = 0; k < 3; ++k)
-        if (c.components[k]) prescribed_mask[node] |= static_cast<unsigned char>(1u << k);
-  std::vector<double> block_modulus(mesh.blocks.size(), 0.0);
-  for (const SolidBlock& b : model.description().blocks)
-    block_modulus[b.block] = b.material.law->reference_modulus(b.material);
+  // Contact interfaces, once the ties are known: their nodes must not be tied slave dofs, and a
+  // contact slave node must not belong to a tying interface at all (no crosspoint treatment
+  // between the two).
   std::vector<int> tie_of_node(mesh.n_nodes(), -1);
   for (std::size_t t = 0; t < ties_.size(); ++t)
     for (Index node : ties_[t].columns) tie_of_node[node] = static_cast<int>(t);
-  for (std::size_t i = 0; i < config.interfaces.size(); ++i) {
-    const input::InterfaceConfig& ic = config.interfaces[i];
-    if (ic.kind != input::InterfaceKind::contact) continue;
-    contact::ContactSpec spec;
-    spec.name = ic.name;
-    spec.slave = side_sets(mesh, ic.slave);
-    spec.master = side_sets(mesh, ic.master);
-    spec.multiplier = ic.multiplier;
-    spec.solution = ic.solution;
-    spec.settings = ic.contact;
-    spec.integration_degree = ic.integration_degree;
-    for (const auto& [refs, out] : {std::pair{&ic.vertex_nodes, &spec.vertex_nodes},
-                                    std::pair{&ic.edge_nodes, &spec.edge_nodes},
-                                    std::pair{&ic.surface_nodes, &spec.surface_nodes}})
-      for (const input::Reference& r : *refs) {
-        const auto nodes = nodes_of_set(mesh, r);
-        out->insert(out->end(), nodes.begin(), nodes.end());
-      }
-    // The contact modulus E* = (1/E_s + 1/E_m)^-1 of the two sides (each side's largest
-    // modulus): dominated by the softer body, whose surface sets how far a pressure moves it.
-    double side_modulus[2] = {0.0, 0.0};
-    for (int k = 0; k < 2; ++k)
-      for (const mesh::SideSet* set : k == 0 ? spec.slave : spec.master)
-        for (const mesh::Side& side : set->sides)
-          side_modulus[k] = std::max(side_modulus[k], block_modulus[side.block]);
-    if (side_modulus[0] > 0 && side_modulus[1] > 0)
-      spec.reference_modulus = 1.0 / (1.0 / side_modulus[0] + 1.0 / side_modulus[1]);
-    try {
-      contacts_.push_back(std::make_unique<contact::ContactInterface>(mesh, spec, prescribed_mask));
-    } catch (const InputError&) {
-      throw;
-    } catch (const Error& e) {
-      throw InputError(ic.where, fmt::format("interfaces[{}]", i), e.what());
-    }
-    const contact::ContactInterface& ci = *contacts_.back();
-    for (Index node : ci.surfaces().slave_nodes)
-      if (tie_of_node[node] >= 0)
-        throw InputError(
-            ic.where, fmt::format("interfaces[{}].slave", i),
-            fmt::format("node {} at ({:.6g}, {:.6g}, {:.6g}) is a slave node of contact interface "
-                        "'{}' and a node of tying interface '{}': a node cannot be both tied and "
-                        "in contact (make the contact surface stop short of the tied interface, "
-                        "or swap the contact sides)",
-                        node, mesh.coordinates[3 * node], mesh.coordinates[3 * node + 1],
-                        mesh.coordinates[3 * node + 2], ic.name, ties_[tie_of_node[node]].name));
-    // A slave node shared with an earlier contact interface: as a saddle point each interface's
-    // multipliers are unknowns and the node's force is their sum; condensed, each interface
-    // eliminates the node's rows with its own multiplier alone, and Newton cannot converge once
-    // both touch (measured: a punch pressed on a block and against a wall).
-    for (std::size_t k = 0; k + 1 < contacts_.size(); ++k) {
-      const contact::ContactInterface& other = *contacts_[k];
-      std::vector<Index> shared;
-      std::set_intersection(ci.surfaces().slave_nodes.begin(), ci.surfaces().slave_nodes.end(),
-                            other.surfaces().slave_nodes.begin(),
-                            other.surfaces().slave_nodes.end(), std::back_inserter(shared));
-      if (shared.empty() || (ci.solution() == solver::ConstraintSolution::saddle_point &&
-                             other.solution() == solver::ConstraintSolution::saddle_point))
-        continue;
-      const Index g = shared.front();
-      throw InputError(
-          ic.where, fmt::format("interfaces[{}].slave", i),
-          fmt::format(
-              "contact interfaces '{}' and '{}' share {} slave node(s) (e.g. node {} at ({:.6g}, "
-              "{:.6g}, {:.6g})) and one of them is condensed: a condensed interface eliminates a "
-              "slave node's equations with its own multiplier alone. Make them one interface "
-              "with both sides (slave: [..., ...], master: [..., ...]), or solve both as saddle "
-              "points (`solution: saddle_point`, with `multiplier: standard` or dual)",
-              other.name(), ci.name(), shared.size(), g, mesh.coordinates[3 * g],
-              mesh.coordinates[3 * g + 1], mesh.coordinates[3 * g + 2]));
-    }
-    log::info(
-        "interface {}: contact, {} slave faces, {} master faces, {} slave nodes, {}, c_n = {:.4g}",
-        ci.name(), ci.surfaces().slave_faces.size(), ci.surfaces().master_faces.size(),
-        ci.n_slave(), solver::name(ci.solution()), ci.c_n());
-  }
-  // Several processes evaluate the contact interfaces together (the ties were set up together
-  // above).
+  for (std::size_t i = 0; i < config.interfaces.size(); ++i)
+    if (config.interfaces[i].kind == input::InterfaceKind::contact)
+      add_contact(config.interfaces[i], i, context, tie_of_node);
+  // Several processes evaluate the contact interfaces together (the ties were set up together).
   if (solver::process_count() > 1)
     share_contact_evaluation(solver::process_rank(), solver::process_count());
+  number_unknowns(model.n_dofs());
+}
 
+void InterfaceSystem::add_tie(const input::InterfaceConfig& ic, std::size_t i,
+                              const InterfaceContext& context) {
+  tying::TyingSpec spec = tying_spec(ic, mesh_);
+  if (solver::process_count() > 1) {
+    spec.process = solver::process_rank();
+    spec.processes = solver::process_count();
+    spec.exchange = exchange_tie_faces;
+  }
+  ties_.push_back(tying::build_tying_interface(mesh_, spec, constrained_nodes(context, i)));
+  tie_solution_.push_back(ic.solution);
+  const tying::TyingInterface& ti = ties_.back();
+  log::info(
+      "interface {}: {} slave faces, {} master faces, {} multiplier nodes, {} without "
+      "(crosspoints/crosslines), {}{}",
+      ti.name, ti.slave_faces.size(), ti.master_faces.size(), ti.kept.size(), ti.removed.size(),
+      solver::name(ic.solution),
+      ti.faces_without_multiplier.empty() ? ""
+                                          : fmt::format(", {} slave faces lost all multipliers",
+                                                        ti.faces_without_multiplier.size()));
+  if (ti.mean_slave_size > 1.5 * ti.mean_master_size)
+    log::warning(
+        "interface {}: the slave side is coarser than the master side (mean face size {:.3g} "
+        "vs {:.3g}); each slave multiplier then couples to many master nodes and condensation "
+        "fills the matrix: make the finer side the slave (swap `slave` and `master`)",
+        ti.name, ti.mean_slave_size, ti.mean_master_size);
+}
+
+void InterfaceSystem::add_contact(const input::InterfaceConfig& ic, std::size_t i,
+                                  const InterfaceContext& context,
+                                  std::span<const int> tie_of_node) {
+  const contact::ContactSpec spec = contact_spec(ic, mesh_, context);
+  try {
+    contacts_.push_back(
+        std::make_unique<contact::ContactInterface>(mesh_, spec, context.prescribed_mask));
+  } catch (const InputError&) {
+    throw;
+  } catch (const Error& e) {
+    throw InputError(ic.where, fmt::format("interfaces[{}]", i), e.what());
+  }
+  const contact::ContactInterface& ci = *contacts_.back();
+  const std::vector<double>& x = mesh_.coordinates;
+  for (Index node : ci.surfaces().slave_nodes)
+    if (tie_of_node[node] >= 0)
+      throw InputError(
+          ic.where, fmt::format("interfaces[{}].slave", i),
+          fmt::format("node {} at ({:.6g}, {:.6g}, {:.6g}) is a slave node of contact interface "
+                      "'{}' and a node of tying interface '{}': a node cannot be both tied and "
+                      "in contact (make the contact surface stop short of the tied interface, "
+                      "or swap the contact sides)",
+                      node, x[3 * node], x[3 * node + 1], x[3 * node + 2], ic.name,
+                      ties_[tie_of_node[node]].name));
+  // A slave node shared with an earlier contact interface: as a saddle point each interface's
+  // multipliers are unknowns and the node's force is their sum; condensed, each interface
+  // eliminates the node's rows with its own multiplier alone, and Newton cannot converge once
+  // both touch (measured: a punch pressed on a block and against a wall).
+  for (std::size_t k = 0; k + 1 < contacts_.size(); ++k) {
+    const contact::ContactInterface& other = *contacts_[k];
+    std::vector<Index> shared;
+    std::set_intersection(ci.surfaces().slave_nodes.begin(), ci.surfaces().slave_nodes.end(),
+                          other.surfaces().slave_nodes.begin(), other.surfaces().slave_nodes.end(),
+                          std::back_inserter(shared));
+    if (shared.empty() || (ci.solution() == solver::ConstraintSolution::saddle_point &&
+                           other.solution() == solver::ConstraintSolution::saddle_point))
+      continue;
+    const Index g = shared.front();
+    throw InputError(
+        ic.where, fmt::format("interfaces[{}].slave", i),
+        fmt::format(
+            "contact interfaces '{}' and '{}' share {} slave node(s) (e.g. node {} at ({:.6g}, "
+            "{:.6g}, {:.6g})) and one of them is condensed: a condensed interface eliminates a "
+            "slave node's equations with its own multiplier alone. Make them one interface "
+            "with both sides (slave: [..., ...], master: [..., ...]), or solve both as saddle "
+            "points (`solution: saddle_point`, with `multiplier: standard` or dual)",
+            other.name(), ci.name(), shared.size(), g, x[3 * g], x[3 * g + 1], x[3 * g + 2]));
+  }
+  log::info(
+      "interface {}: contact, {} slave faces, {} master faces, {} slave nodes, {}, c_n = {:.4g}",
+      ci.name(), ci.surfaces().slave_faces.size(), ci.surfaces().master_faces.size(), ci.n_slave(),
+      solver::name(ci.solution()), ci.c_n());
+}
+
+void InterfaceSystem::number_unknowns(Index n_full) {
   // Condensed ties -> u = T u_r; saddle-point interfaces -> constraint rows on u.
-  const Index n_full = model.n_dofs();
   std::vector<solver::TieTerm> terms;
   std::vector<Eigen::Triplet<double>> b_triplets;
   Index rows = 0;

@@ -22,6 +22,7 @@
 #include "mortise/fem/pattern_sum.h"
 #include "mortise/input/problem_config.h"
 #include "mortise/problem/contact_preconditioner.h"
+#include "mortise/problem/interface_specs.h"
 #include "mortise/problem/solid_model.h"
 #include "mortise/solver/constraint_solution.h"
 #include "mortise/solver/nonlinear_problem.h"
@@ -174,6 +175,13 @@ class InterfaceSystem final : public solver::NonlinearProblem {
   const fem::SparseMatrix& structure_tangent() const {
     return condensation_.empty() ? K_full_ : K_reduced_;
   }
+  /// The constructor's parts: tying interface i, contact interface i (checked against the ties
+  /// and the earlier contact interfaces: `tie_of_node` per node its tie or -1), then the
+  /// unknowns (the tie condensation, the saddle-point rows, the contact multipliers).
+  void add_tie(const input::InterfaceConfig& ic, std::size_t i, const InterfaceContext& context);
+  void add_contact(const input::InterfaceConfig& ic, std::size_t i, const InterfaceContext& context,
+                   std::span<const int> tie_of_node);
+  void number_unknowns(Index n_full);
   /// Reduced index of a global dof that contact uses (never a tied slave dof).
   Index contact_index(Index dof) const;
   /// y (reduced) -> per global dof (0 on tied slave dofs), for contact recovery.
