@@ -748,20 +748,28 @@ bool ContactInterface::fixed_geometry_rows(std::vector<FixedGeometryRow>& out) c
       solution_ != solver::ConstraintSolution::condensation)
     return false;
   const ContactGeometry& g = geometry_;
+  NodeRows rows;
   for (Index j = 0; j < n_slave(); ++j) {
     if (!active_[j]) continue;
     if (!(g.D[j] > 0)) return false;
+    // With the geometry held fixed the preconditioner knows the law's rows in the frictionless
+    // form only: a gap row along the normal and two rows t_k . z = 0 (a tangential force-free
+    // node). Other rows (friction's stick rows are gap rows) leave the system to be factorised.
+    FrictionlessLaw::rows(g, j, z_[j], c_node_[j], true, rows);
+    if (rows.row[0].kind != LawRow::Kind::gap || rows.row[1].kind != LawRow::Kind::multiplier ||
+        rows.row[2].kind != LawRow::Kind::multiplier)
+      return false;
     FixedGeometryRow row;
     row.node = surfaces_.slave_nodes[j];
     for (int c = 0; c < 3; ++c) row.frame.free[c] = !((prescribed_[j] >> c) & 1u);
     row.frame.n = g.normal[j];
-    row.frame.t1 = g.frame[j].t1;
-    row.frame.t2 = g.frame[j].t2;
+    row.frame.t1 = rows.row[1].a;
+    row.frame.t2 = rows.row[2].a;
     row.frame.slot = slots(j);
-    // The gap row's sign convention, from its own derivative at the node (D_jj n up to the
+    // The gap row's sign convention, from its own derivative at the node (c D_jj n up to the
     // geometric terms).
     double own = 0.0;
-    const SparseRow& dg = g.dgap[j];
+    const SparseRow& dg = rows.row[0].b;
     for (std::size_t k = 0; k < dg.dof.size(); ++k)
       if (dg.dof[k] / 3 == row.node) own += dg.value[k] * row.frame.n[dg.dof[k] % 3];
     if (own == 0.0) return false;
