@@ -1,8 +1,6 @@
-// FrictionlessLaw on its own: one slave node (node 0) and one master node (node 1) with a
-// smooth toy geometry of the displacements u (6 dofs): normal n(u) = normalise(x_m - x_s + w),
-// weighted gap g(u) = D n . (x_m - x_s), the tangent frame of n with a fixed axis. The geometry's
-// derivative rows (dg/du, dn, dt1, dt2) come from central differences of those functions; the
-// law's rows must be their linearisation: a = dR/dz and b = dR/du against central differences
+// FrictionlessLaw on its own, on the toy node of toy_node.h (one slave and one master node, a
+// smooth geometry of the displacements with derivative rows by central differences): the law's
+// rows must be their linearisation: a = dR/dz and b = dR/du against central differences
 // of the rows' own values R, and the values themselves what the law says (c g, t_k . z, z_c).
 // Also the status: the NCP D z_n - c g decides, the previous status is kept inside the round-off
 // band, the first evaluation uses g / D.
@@ -13,65 +11,14 @@
 #include <array>
 #include <cmath>
 
+#include "toy_node.h"
+
 namespace mortise::contact {
 namespace {
 
-constexpr double D = 0.37;
-const Vec3 axis = Vec3::UnitX();
-
-struct Toy {
-  Vec3 n;
-  double gap;
-  TangentFrame frame;
-};
-
-Toy toy_at(const std::array<double, 6>& u) {
-  const Vec3 xs = Vec3(0.1, 0.2, 0.05) + Vec3(u[0], u[1], u[2]);
-  const Vec3 xm = Vec3(0.15, 0.1, -0.02) + Vec3(u[3], u[4], u[5]);
-  const Vec3 d = xm - xs;
-  Toy t;
-  t.n = (d + Vec3(0.2, -0.1, 1.0)).normalized();
-  t.gap = D * t.n.dot(d);
-  t.frame = tangent_frame(t.n, axis);
-  return t;
-}
-
-/// The geometry of the one slave node at u, with its derivative rows by central differences.
-ContactGeometry geometry_at(const std::array<double, 6>& u) {
-  const Toy t = toy_at(u);
-  ContactGeometry g;
-  g.D = {D};
-  g.gap = {t.gap};
-  g.normal = {t.n};
-  g.averaged_normal = {t.n};
-  g.frame = {t.frame};
-  g.dgap.resize(1);
-  g.dframe.resize(1);
-  const double h = 1e-6;
-  for (int node = 0; node < 2; ++node) {
-    ContactGeometry::FrameDerivative fd;
-    fd.node = node;
-    for (int c = 0; c < 3; ++c) {
-      std::array<double, 6> up = u, um = u;
-      up[3 * node + c] += h;
-      um[3 * node + c] -= h;
-      const Toy p = toy_at(up), m = toy_at(um);
-      g.dgap[0].add(3 * node + c, (p.gap - m.gap) / (2 * h));
-      fd.dn.col(c) = (p.n - m.n) / (2 * h);
-      fd.dt1.col(c) = (p.frame.t1 - m.frame.t1) / (2 * h);
-      fd.dt2.col(c) = (p.frame.t2 - m.frame.t2) / (2 * h);
-    }
-    g.dframe[0].push_back(fd);
-  }
-  return g;
-}
-
-double b_entry(const LawRow& row, Index dof) {
-  double v = 0.0;
-  for (std::size_t k = 0; k < row.b.dof.size(); ++k)
-    if (row.b.dof[k] == dof) v += row.b.value[k];
-  return v;
-}
+using toy::b_entry;
+using toy::D;
+using toy::geometry_at;
 
 const std::array<double, 6> u0 = {0.01, -0.02, 0.03, -0.01, 0.02, 0.005};
 const Vec3 z0(0.3, -0.4, 1.1);
