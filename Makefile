@@ -48,11 +48,12 @@ asan: setup
 	@# (MORTISE_NUMERICS_TESTS=OFF): numbers, not memory checks, run by the release suite. Of the
 	@# rest, release only: the larger contact examples (contact_patch, hertz, ironing), the
 	@# every-example and every-process sweeps, and the finite-difference checks of the contact
-	@# linearisation on quad8/quad9 faces (75-130 s each here; the linear and tri6 faces walk
-	@# the same code and run here, with the exact-patch and sum-rule tests).
+	@# linearisation and of the weighted slip on quad8/quad9 (and the slip's on tri6) faces (75-130
+	@# s each here; the linear faces walk the same code and run here, with the exact-patch and
+	@# sum-rule tests).
 	@ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=$(CURDIR)/.ci/lsan.supp \
 	  UBSAN_OPTIONS=print_stacktrace=1 ctest --preset asan \
-	  -E "Example.*(contact_patch|hertz|ironing)|Processes.*(contact_patch|gmsh_uniaxial|uniaxial_|meshtying)|ProcessesDistributedAssembly.AnElementInverted|UnsupportedBody.EveryExampleIsAccepted|OutputFields.ContactSurfaceSeries|ContactSolve.Ironing|(ContactGeometryCase|FeatureCouplingCase)\.(Linearisation|CondensedOperator)MatchesFiniteDifferences/(quad[89]|tri6_quad9)"
+	  -E "Example.*(contact_patch|hertz|ironing)|Processes.*(contact_patch|gmsh_uniaxial|uniaxial_|meshtying)|ProcessesDistributedAssembly.AnElementInverted|UnsupportedBody.EveryExampleIsAccepted|OutputFields.ContactSurfaceSeries|ContactSolve.Ironing|(ContactGeometryCase|FeatureCouplingCase)\.(Linearisation|CondensedOperator)MatchesFiniteDifferences/(quad[89]|tri6_quad9)|ContactGeometryCase\.SlipLinearisationMatchesFiniteDifferences/(quad[89]|tri6)"
 
 # ThreadSanitizer on the threaded loops (assembly, stress recovery, sparsity, mesh checks, the
 # tie condensation T^T K T, the in-place system sum), with more threads than cores; clang +

@@ -12,6 +12,7 @@
 #include <utility>
 
 #include <omp.h>
+#include <Eigen/Geometry>
 
 #include "../mortar/test_surfaces.h"
 #include "../support/same_sparse.h"
@@ -173,6 +174,50 @@ TEST_P(ContactGeometryCase, LinearisationMatchesFiniteDifferences) {
               gap_error, kc_error);
 }
 
+// Friction's weighted slip increment (ContactGeometry::slip, dslip): against a reference
+// configuration (the state's D^N and M), at a perturbed configuration of the distorted, bumpy,
+// partly overlapping patch; the derivative rows against central differences of the slip values.
+TEST_P(ContactGeometryCase, SlipLinearisationMatchesFiniteDifferences) {
+  const Case c = GetParam();
+  Patch p = make_patch(c.slave, c.master, 3, 4, 0.2137, 0.013, c.kind);
+  const ContactSurfaces& s = p.surfaces;
+  const Index ns = s.n_slave();
+  const std::vector<char> none(ns, 0), all(ns, 1);
+  const std::vector<Vec3> no_z(ns, Vec3::Zero());
+  const ContactGeometry reference =
+      evaluate_contact(s, p.x, no_z, none, axes_of(p), options_for(s));
+  SlipReference ref{untransformed_D(s, reference), reference.M};
+  ContactGeometryOptions options = options_for(s);
+  options.slip_reference = &ref;
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<double> d(-1.0, 1.0);
+  std::vector<double> x = p.x;
+  for (double& v : x) v += 0.01 * d(rng);
+  const ContactGeometry g = evaluate_contact(s, x, no_z, all, axes_of(p), options);
+  ASSERT_EQ(static_cast<Index>(g.slip.size()), ns);
+  const Index n = static_cast<Index>(x.size());
+  Eigen::MatrixXd dw = Eigen::MatrixXd::Zero(3 * ns, n), dw_fd(3 * ns, n);
+  for (Index j = 0; j < ns; ++j)
+    for (int a = 0; a < 3; ++a)
+      for (std::size_t k = 0; k < g.dslip[j][a].dof.size(); ++k)
+        dw(3 * j + a, g.dslip[j][a].dof[k]) += g.dslip[j][a].value[k];
+  const double h = 1e-6;
+  for (Index k = 0; k < n; ++k) {
+    std::vector<double> xp = x, xm = x;
+    xp[k] += h;
+    xm[k] -= h;
+    const ContactGeometry gp = evaluate_contact(s, xp, no_z, none, axes_of(p), options);
+    const ContactGeometry gm = evaluate_contact(s, xm, no_z, none, axes_of(p), options);
+    for (Index j = 0; j < ns; ++j)
+      for (int a = 0; a < 3; ++a) dw_fd(3 * j + a, k) = (gp.slip[j][a] - gm.slip[j][a]) / (2 * h);
+  }
+  const double error = (dw - dw_fd).cwiseAbs().maxCoeff() / dw_fd.cwiseAbs().maxCoeff();
+  EXPECT_LT(error, 1e-6);
+  std::printf("%s on %s: |dslip - fd| %.2e (relative to the largest entry)\n",
+              std::string(fem::name(c.slave)).c_str(), std::string(fem::name(c.master)).c_str(),
+              error);
+}
+
 INSTANTIATE_TEST_SUITE_P(
     Faces, ContactGeometryCase,
     ::testing::Values(Case{CellType::tri3, CellType::tri3, mortar::MultiplierKind::dual},
@@ -188,6 +233,58 @@ INSTANTIATE_TEST_SUITE_P(
              std::string(fem::name(param_info.param.master)) + "_" +
              std::string(mortar::name(param_info.param.kind));
     });
+
+// The weighted slip measures what slid and nothing else: a slave patch translated by delta along
+// a flat master that covers it slips by D_j delta at every node (D_j = int Phi_j, the row sum of
+// D, of the reference configuration: its matrices weigh the slip; the current D differs from it
+// by the quadrature error of the integration cells, 2.5e-7 relative for distorted quad4), and a
+// rigid rotation of both bodies slips by nothing (D and M are invariant: objectivity).
+TEST(ContactGeometrySlip, ATranslationSlipsByDTimesItAndARotationByNothing) {
+  for (const CellType type : {CellType::quad4, CellType::quad8, CellType::tri3}) {
+    mortar::testing::Surface slave = mortar::testing::grid_surface(type, 3, 3, 0.2, 21, 0.0);
+    mortar::testing::Surface master = mortar::testing::grid_surface(type, 4, 4, 0.2, 22, 0.0, true);
+    for (std::size_t i = 0; i < slave.coordinates.size(); i += 3)
+      for (int c = 0; c < 2; ++c) slave.coordinates[i + c] = 0.25 + 0.5 * slave.coordinates[i + c];
+    std::vector<double> x = slave.coordinates;
+    const Index offset = static_cast<Index>(x.size() / 3);
+    x.insert(x.end(), master.coordinates.begin(), master.coordinates.end());
+    for (auto& f : master.faces)
+      for (int i = 0; i < f.n_nodes(); ++i) f.nodes[i] += offset;
+    const ContactSurfaces s =
+        make_contact_surfaces(slave.faces, master.faces, mortar::MultiplierKind::dual, x);
+    const Index ns = s.n_slave();
+    const std::vector<char> none(ns, 0);
+    const std::vector<Vec3> no_z(ns, Vec3::Zero());
+    const std::vector<Vec3> axes(ns, Vec3::UnitX());
+    const ContactGeometry reference = evaluate_contact(s, x, no_z, none, axes, options_for(s));
+    SlipReference ref{untransformed_D(s, reference), reference.M};
+    ContactGeometryOptions options = options_for(s);
+    options.slip_reference = &ref;
+    const Vec3 delta(0.013, -0.021, 0.0);
+    std::vector<double> moved = x;
+    for (Index k = 0; k < offset; ++k)
+      for (int c = 0; c < 3; ++c) moved[3 * k + c] += delta[c];
+    const ContactGeometry g = evaluate_contact(s, moved, no_z, none, axes, options);
+    double largest = 0.0;
+    for (Index j = 0; j < ns; ++j) {
+      largest = std::max(largest, (g.slip[j] - reference.D[j] * delta).norm());
+      EXPECT_GT(g.D[j], 0.0);
+    }
+    EXPECT_LT(largest, 1e-14) << fem::name(type);
+    // Both bodies rotated rigidly about an axis through (0.3, 0.2, 0.1).
+    const Mat3 Q = Eigen::AngleAxisd(0.4, Vec3(1.0, 2.0, 0.5).normalized()).toRotationMatrix();
+    std::vector<double> rotated = x;
+    const Vec3 centre(0.3, 0.2, 0.1);
+    for (std::size_t k = 0; k < x.size(); k += 3) {
+      const Vec3 r = Q * (Vec3(x[k], x[k + 1], x[k + 2]) - centre) + centre;
+      for (int c = 0; c < 3; ++c) rotated[k + c] = r[c];
+    }
+    const ContactGeometry gr = evaluate_contact(s, rotated, no_z, none, axes, options);
+    double spin = 0.0;
+    for (Index j = 0; j < ns; ++j) spin = std::max(spin, gr.slip[j].norm());
+    EXPECT_LT(spin, 1e-13) << fem::name(type);
+  }
+}
 
 // The face loop runs in parallel (static chunks, per-thread outputs merged in face order): the
 // result must be the serial one bit for bit, whatever the thread count. 12 x 12 quad4 and tri3

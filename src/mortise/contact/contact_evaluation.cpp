@@ -198,6 +198,7 @@ struct FaceLoop {
   /// across_ridge_pairs), sorted.
   std::span<const std::pair<Index, Index>> across;
   mortar::FaceMatricesOptions face_options;
+  bool slip = false;  ///< friction: the slip rows' geometric part (full derivatives)
 };
 
 /// One slave face's numbering in the loop.
@@ -283,7 +284,7 @@ bool integrate_linear_pairs(const FaceLoop& loop, const mortar::FaceNodes& sf,
   }
   mortar::FaceMatrix<double> A;
   const bool contracted =
-      mortar::face_coefficients(sf.type, Q, removed, area, loop.face_options, A);
+      !loop.slip && mortar::face_coefficients(sf.type, Q, removed, area, loop.face_options, A);
   if (contracted) {
     ws.z_rows.resize(static_cast<std::size_t>(r.n_components) * n);
     ws.y_rows.resize(static_cast<std::size_t>(r.n_components) * n);
@@ -522,6 +523,48 @@ void write_stiffness(const FaceLoop& loop, const mortar::FaceNodes& sf, const Fa
   }
 }
 
+/// The slip rows' geometric part of the face, d(D^N x_s - M x_m)/du at fixed positions, with the
+/// sign of the slip (w = (D^N_ref - D^N) x_s - (M_ref - M) x_m): -sum_k dD^N_jk x_k +
+/// sum_l dM_jl x_l per flagged row j and component c (assemble() adds the matrices' terms).
+void write_slip_rows(const FaceLoop& loop, const mortar::FaceNodes& sf, const FaceRows& r,
+                     std::span<const mortar::PairPoints> pairs, const mortar::FaceMatrices& fm,
+                     FaceLoopScratch& ws, FaceLoopOutput& out) {
+  if (!loop.slip) return;
+  MORTISE_CHECK(fm.dMz.empty(), "internal error: contracted master derivatives with friction");
+  const int n = r.n, nv = fm.n_variables, n2 = n * n;
+  const bool transformed = mortar::uses_transformation(loop.surfaces.kind, sf.type);
+  const mortar::FaceMatrix<double> Tit =
+      transformed ? inverse_transpose_transformation(sf.type, loop.surfaces.kind)
+                  : mortar::FaceMatrix<double>();
+  const auto x = [&](Index node, int c) { return loop.coordinates[3 * node + c]; };
+  mortar::FaceMatrix<double> dDN;
+  for (int v = 0; v < nv; ++v) {
+    if (v >= 3 * n && v < 6 * n) continue;  // D and M do not depend on the normals
+    const Index col = ws.variable_dof[v];
+    const Eigen::Map<const mortar::FaceMatrix<double>> dD(
+        fm.dD.data() + static_cast<std::size_t>(v) * n2, n, n);
+    if (transformed)
+      dDN = dD * Tit;
+    else
+      dDN = dD;
+    for (int j = 0; j < n; ++j) {
+      if (!loop.linearize[r.row[j]]) continue;
+      for (int c = 0; c < 3; ++c) {
+        double s = 0.0;
+        for (int k = 0; k < n; ++k) s -= dDN(j, k) * x(sf.nodes[k], c);
+        for (std::size_t p = 0; p < pairs.size(); ++p) {
+          const mortar::FaceNodes& mf = loop.surfaces.master_faces[pairs[p].master_face];
+          const int nmp = mf.n_nodes();
+          const Eigen::Map<const mortar::CouplingMatrix<double>> dM(
+              fm.dM[p].data() + static_cast<std::size_t>(v) * n * nmp, n, nmp);
+          for (int l = 0; l < nmp; ++l) s += dM(j, l) * x(mf.nodes[l], c);
+        }
+        if (s != 0.0) out.dslip.push_back({r.row[j], col, c, s});
+      }
+    }
+  }
+}
+
 /// One slave face of the loop: its matrices (values, or with derivatives), their entries, and
 /// for a linearised face its gap rows and K_c.
 void evaluate_face(const FaceLoop& loop, Index f, FaceLoopScratch& ws, FaceLoopOutput& out) {
@@ -553,6 +596,7 @@ void evaluate_face(const FaceLoop& loop, Index f, FaceLoopScratch& ws, FaceLoopO
   variable_dofs(sf, r.n, fm.n_variables, ws);
   write_gap_rows(loop, r, fm, ws, out);
   write_stiffness(loop, sf, r, pairs, fm, ws, out);
+  write_slip_rows(loop, sf, r, pairs, fm, ws, out);
 }
 
 /// Phase 4: the faces [first, first + count) in parallel (static contiguous chunks, one per
@@ -592,6 +636,7 @@ std::string run_face_loop(const FaceLoop& loop, Index first_face, Index n_faces,
         out.td.reserve(estimate(out.td.size()));
         out.tm.reserve(estimate(out.tm.size()));
         out.gap.reserve(estimate(out.gap.size()));
+        out.dslip.reserve(estimate(out.dslip.size()));
         reserved = true;
       }
       ++faces_seen;
@@ -613,19 +658,21 @@ void merge_face_outputs(std::vector<FaceLoopOutput>& outputs, std::optional<std:
                         mortar::InterfaceStatistics& statistics) {
   FaceLoopOutput& merged = outputs[0];
   if (!failure) {
-    std::size_t n_td = 0, n_tm = 0, n_kc = 0, n_gap = 0, n_dgap = 0;
+    std::size_t n_td = 0, n_tm = 0, n_kc = 0, n_gap = 0, n_dgap = 0, n_dslip = 0;
     for (const FaceLoopOutput& o : outputs) {
       n_td += o.td.size();
       n_tm += o.tm.size();
       n_kc += o.K_c.size();
       n_gap += o.gap.size();
       n_dgap += o.dgap.size();
+      n_dslip += o.dslip.size();
     }
     merged.td.reserve(n_td);
     merged.tm.reserve(n_tm);
     merged.K_c.reserve(n_kc);
     merged.gap.reserve(n_gap);
     merged.dgap.reserve(n_dgap);
+    merged.dslip.reserve(n_dslip);
     for (std::size_t t = 1; t < outputs.size(); ++t) {
       merged.append(outputs[t]);
       outputs[t].clear();
@@ -633,6 +680,40 @@ void merge_face_outputs(std::vector<FaceLoopOutput>& outputs, std::optional<std:
   }
   if (options.share.exchange) failure = options.share.exchange(failure, merged, statistics);
   if (failure) throw Error(*failure);
+}
+
+/// Phase 7 (friction): the weighted slip w_j = sum_k (D^N_ref - D^N)_jk x_k - sum_l (M_ref -
+/// M)_jl x_l and its rows: the matrices' terms here, the face loop's geometric part merged.
+void weighted_slip(const ContactSurfaces& surfaces, std::span<const double> coordinates,
+                   std::span<const char> linearize, const SlipReference& reference,
+                   const FaceLoopOutput& merged, ContactGeometry& g) {
+  const Index ns = surfaces.n_slave();
+  const RowMatrix dDN = RowMatrix(reference.DN - untransformed_D(surfaces, g));
+  const RowMatrix dM = RowMatrix(reference.M - g.M);
+  g.slip.assign(ns, Vec3::Zero());
+  g.dslip.resize(ns);
+  for (auto& rows : g.dslip)
+    for (SparseRow& row : rows) row.clear();
+  const auto x = [&](Index node) { return Vec3(Eigen::Map<const Vec3>(&coordinates[3 * node])); };
+  for (Index j = 0; j < ns; ++j) {
+    for (RowMatrix::InnerIterator it(dDN, j); it; ++it) {
+      const Index node = surfaces.slave_nodes[it.col()];
+      g.slip[j] += it.value() * x(node);
+      if (linearize[j])
+        for (int c = 0; c < 3; ++c) g.dslip[j][c].add(3 * node + c, it.value());
+    }
+    for (RowMatrix::InnerIterator it(dM, j); it; ++it) {
+      const Index node = surfaces.master_nodes[it.col()];
+      g.slip[j] -= it.value() * x(node);
+      if (linearize[j])
+        for (int c = 0; c < 3; ++c) g.dslip[j][c].add(3 * node + c, -it.value());
+    }
+  }
+  for (const FaceLoopOutput::SlipEntry& e : merged.dslip)
+    g.dslip[e.row][e.component].add(e.dof, e.value);
+  for (Index j = 0; j < ns; ++j)
+    if (linearize[j])
+      for (SparseRow& row : g.dslip[j]) row.compress();
 }
 
 /// Phase 6: the merged output into g (the stiffness buffer moved back, the gaps and their rows
@@ -675,6 +756,8 @@ void assemble(const ContactSurfaces& surfaces, std::span<const double> coordinat
   for (Index j = 0; j < ns; ++j) g.D[j] = g.D_matrix.row(j).sum() + g.D_feature.row(j).sum();
   for (Index j = 0; j < ns; ++j)
     if (linearize[j]) g.dgap[j].compress();
+  if (options.slip_reference)
+    weighted_slip(surfaces, coordinates, linearize, *options.slip_reference, merged, g);
 }
 
 }  // namespace
@@ -685,6 +768,7 @@ void ContactWorkspace::ThreadOutput::clear() {
   K_c.clear();
   gap.clear();
   dgap.clear();
+  dslip.clear();
   linearized_faces = 0;
   projection_failures = 0;
 }
@@ -695,6 +779,7 @@ void ContactWorkspace::ThreadOutput::append(const ThreadOutput& o) {
   K_c.insert(K_c.end(), o.K_c.begin(), o.K_c.end());
   gap.insert(gap.end(), o.gap.begin(), o.gap.end());
   dgap.insert(dgap.end(), o.dgap.begin(), o.dgap.end());
+  dslip.insert(dslip.end(), o.dslip.begin(), o.dslip.end());
   linearized_faces += o.linearized_faces;
   projection_failures += o.projection_failures;
 }
@@ -741,6 +826,11 @@ void evaluate_contact(const ContactSurfaces& surfaces, std::span<const double> c
                 across,
                 {}};
   loop.face_options.kind = surfaces.kind;
+  if (options.slip_reference) {
+    MORTISE_CHECK(surfaces.formulation == Formulation::mortar,
+                  "the weighted slip (friction) is evaluated for formulation mortar only");
+    loop.slip = true;
+  }
   loop.face_options.sliver_fraction = options.sliver_fraction;
   const std::size_t all_faces = workspace.linearized_face.size();
   const mortar::FaceRange share = options.share.faces;

@@ -33,9 +33,16 @@ struct ContactWorkspace {
       Index row;  ///< local slave node
       double value;
     };
+    struct SlipEntry {
+      Index row;  ///< local slave node
+      Index dof;
+      int component;
+      double value;
+    };
     std::vector<Triplet> td, tm, K_c;
     std::vector<GapShare> gap;  ///< the faces' shares of the weighted gaps
     std::vector<GapEntry> dgap;
+    std::vector<SlipEntry> dslip;  ///< friction: the slip rows' geometric part
     Index linearized_faces = 0;
     Index projection_failures = 0;  ///< pairs of linearised faces
     void clear();
@@ -69,9 +76,18 @@ struct FaceShare {
       exchange;
 };
 
+/// The mortar matrices of the reference configuration of the weighted slip (friction: the last
+/// converged one), D^N (untransformed_D) and M.
+struct SlipReference {
+  RowMatrix DN, M;
+};
+
 struct ContactGeometryOptions {
   mortar::InterfacePointsOptions points;  ///< search (radius as `search.gap`), segment rule
   double sliver_fraction = 1e-6;
+  /// Friction: the weighted slip against this reference is evaluated (ContactGeometry::slip;
+  /// formulation mortar only). The linear faces' derivatives are then not contracted with z.
+  const SlipReference* slip_reference = nullptr;
   /// Several processes: this process's share of the face loop (no exchange: one process).
   FaceShare share = {};
 };

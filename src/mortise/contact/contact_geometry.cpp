@@ -94,6 +94,26 @@ ContactSurfaces make_contact_surfaces(std::vector<mortar::FaceNodes> slave_faces
   return s;
 }
 
+TransformedForces::TransformedForces(const ContactSurfaces& s)
+    : s_(s), scale_(s.n_slave(), 1.0), edge_of_(s.n_slave(), -1) {
+  for (std::size_t e = 0; e < s.edges.size(); ++e) {
+    scale_[s.edges[e].mid] = 1.0 / (1.0 - 2.0 * s.edges[e].alpha);
+    edge_of_[s.edges[e].mid] = static_cast<int>(e);
+  }
+}
+
+RowMatrix untransformed_D(const ContactSurfaces& s, const ContactGeometry& g) {
+  const TransformedForces transformed(s);
+  std::vector<Triplet> t;
+  for (Index j = 0; j < g.D_matrix.outerSize(); ++j)
+    for (RowMatrix::InnerIterator it(g.D_matrix, j); it; ++it)
+      transformed.distribute(it.col(), it.value(),
+                             [&](Index i, double v) { t.emplace_back(j, i, v); });
+  RowMatrix DN(s.n_slave(), s.n_slave());
+  DN.setFromTriplets(t.begin(), t.end());
+  return DN;
+}
+
 std::vector<double> tributary_areas(const ContactSurfaces& surfaces,
                                     std::span<const double> coordinates) {
   std::vector<double> out(static_cast<std::size_t>(surfaces.n_slave()), 0.0);

@@ -9,6 +9,7 @@
 // multipliers z, all in global dofs. The evaluation itself is contact_evaluation.h; the line
 // and point rows it adds are feature_coupling.h; what a node's multiplier must satisfy is
 // contact_law.h.
+#include <array>
 #include <span>
 #include <string>
 #include <vector>
@@ -130,6 +131,42 @@ struct ContactGeometry {
   /// their projection failures counted by the face loop).
   mortar::InterfaceStatistics statistics;
   Index linearized_faces = 0;
+  /// Friction (ContactGeometryOptions::slip_reference given; formulation mortar): per slave node
+  /// the weighted slip increment since the reference configuration (the last converged one),
+  /// objective (Gitterle et al. 2010):
+  ///   w_j = sum_k (D^N_ref - D^N)_jk x_k - sum_l (M_ref - M)_jl x_l,
+  /// D^N the D of the untransformed slave basis (untransformed_D), x the current positions; for
+  /// the flagged nodes its derivative rows d w_j,c / du (c = x, y, z). Empty otherwise.
+  std::vector<Vec3> slip;
+  std::vector<std::array<SparseRow, 3>> dslip;
 };
+
+/// D^N = D T^-T in closed form per transformed edge (Ntilde = T N: quadratic dual faces): a D
+/// entry of column i (Ntilde_i) is an entry of column i (N_i) scaled by 1 / (1 - 2 alpha) and,
+/// where i is a transformed edge's mid node, -alpha / (1 - 2 alpha) times it in the columns of
+/// the edge's two vertices. The identity on other faces.
+class TransformedForces {
+ public:
+  explicit TransformedForces(const ContactSurfaces& s);
+  /// Calls add(slave node, coefficient) for the D entry `value` of column i.
+  template <class Add>
+  void distribute(Index i, double value, Add&& add) const {
+    add(i, value * scale_[i]);
+    if (edge_of_[i] >= 0) {
+      const mortar::EdgeTransformation& e = s_.edges[edge_of_[i]];
+      const double c = -value * e.alpha / (1.0 - 2.0 * e.alpha);
+      add(e.vertex[0], c);
+      add(e.vertex[1], c);
+    }
+  }
+
+ private:
+  const ContactSurfaces& s_;
+  std::vector<double> scale_;
+  std::vector<int> edge_of_;
+};
+
+/// D^N of g's surface rows (n_slave x n_slave, local): sum_i D^N_ji x_i = int Phi_j x dA.
+RowMatrix untransformed_D(const ContactSurfaces& s, const ContactGeometry& g);
 
 }  // namespace mortise::contact

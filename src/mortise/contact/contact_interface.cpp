@@ -421,36 +421,6 @@ std::vector<std::vector<std::pair<Index, double>>> transformation_rows(const Con
   return T;
 }
 
-/// D^N = D T^-T in closed form per transformed edge: a D entry of column i (Ntilde_i) is a force
-/// on node i scaled by 1 / (1 - 2 alpha) and, where i is a transformed edge's mid node, a force
-/// -alpha / (1 - 2 alpha) times it on each of the edge's vertices.
-class TransformedForces {
- public:
-  explicit TransformedForces(const ContactSurfaces& s)
-      : s_(s), scale_(s.n_slave(), 1.0), edge_of_(s.n_slave(), -1) {
-    for (std::size_t e = 0; e < s.edges.size(); ++e) {
-      scale_[s.edges[e].mid] = 1.0 / (1.0 - 2.0 * s.edges[e].alpha);
-      edge_of_[s.edges[e].mid] = static_cast<int>(e);
-    }
-  }
-  /// Calls add(slave node, force coefficient) for the D entry `value` of column i.
-  template <class Add>
-  void distribute(Index i, double value, Add&& add) const {
-    add(i, value * scale_[i]);
-    if (edge_of_[i] >= 0) {
-      const mortar::EdgeTransformation& e = s_.edges[edge_of_[i]];
-      const double c = -value * e.alpha / (1.0 - 2.0 * e.alpha);
-      add(e.vertex[0], c);
-      add(e.vertex[1], c);
-    }
-  }
-
- private:
-  const ContactSurfaces& s_;
-  std::vector<double> scale_;
-  std::vector<int> edge_of_;
-};
-
 /// A law row of an active node written as condensed row r, replacing the node's momentum row:
 /// s (R - a . z + a . z_new + b du) = 0 with s = 1 for gap rows and -D_jj for multiplier rows
 /// (a traction times -D_jj: the force of the row it replaces). `z_terms(s, a)` writes s a . z_new

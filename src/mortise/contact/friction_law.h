@@ -17,8 +17,8 @@
 // and the normal row c g = 0 as without friction; an open node has z = 0. With mu = 0 (or a zero
 // bound) every active node slips with xi = 0 and the rows are FrictionlessLaw's, bit for bit.
 // Linearised consistently in z (a), in the normal, tangents, gap and slip (b, through the
-// geometry's derivative rows). Not yet wired into ContactInterface (issue 27): the weighted slip
-// and its rows come from the evaluation in a later step.
+// geometry's derivative rows). Not yet wired into ContactInterface (issue 27); the evaluation
+// gives the weighted slip and its rows for mortar surfaces (ContactGeometry::slip, dslip).
 #include <array>
 
 #include "mortise/contact/contact_law.h"

@@ -37,6 +37,7 @@ std::optional<std::string> exchange_contact_faces(const std::optional<std::strin
   solver::gather_to_all(out.K_c);
   solver::gather_to_all(out.gap);
   solver::gather_to_all(out.dgap);
+  solver::gather_to_all(out.dslip);
   // Counts below 2^53 are summed exactly as doubles.
   std::array<double, 6> counts{static_cast<double>(out.linearized_faces),
                                static_cast<double>(out.projection_failures),
