@@ -34,7 +34,7 @@ struct LawRow {
   Kind kind = Kind::multiplier;
   double R = 0;           ///< the row's value at the current state
   Vec3 a = Vec3::Zero();  ///< d R / d z_j
-  SparseRow b;            ///< d R / du, global dofs (unsorted, no duplicates per call)
+  SparseRow b;            ///< d R / du, global dofs (any order; duplicates are summed)
 };
 
 /// A node's three rows in the order normal, t1, t2 (open nodes: x, y, z). Kept by the caller
