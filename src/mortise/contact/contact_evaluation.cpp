@@ -466,26 +466,43 @@ void write_gap_rows(const FaceLoop& loop, const FaceRows& r, const mortar::FaceM
   }
 }
 
+/// dD^N / dv = (dD / dv) T^-T of a face's variable v: the derivative of the face's D in the
+/// untransformed slave basis (T^-T the identity unless the dual basis is transformed).
+class UntransformedDerivative {
+ public:
+  UntransformedDerivative(const FaceLoop& loop, const mortar::FaceNodes& sf,
+                          const mortar::FaceMatrices& fm, int n)
+      : fm_(fm), n_(n), transformed_(mortar::uses_transformation(loop.surfaces.kind, sf.type)) {
+    if (transformed_) Tit_ = inverse_transpose_transformation(sf.type, loop.surfaces.kind);
+  }
+  const mortar::FaceMatrix<double>& of(int v) {
+    const Eigen::Map<const mortar::FaceMatrix<double>> dD(
+        fm_.dD.data() + static_cast<std::size_t>(v) * n_ * n_, n_, n_);
+    if (transformed_)
+      dDN_ = dD * Tit_;
+    else
+      dDN_ = dD;
+    return dDN_;
+  }
+
+ private:
+  const mortar::FaceMatrices& fm_;
+  int n_;
+  bool transformed_;
+  mortar::FaceMatrix<double> Tit_, dDN_;
+};
+
 /// K_c of the face: slave rows d(D^N^T z) = (dD T^-T)^T z, master rows -(dM)^T z.
 void write_stiffness(const FaceLoop& loop, const mortar::FaceNodes& sf, const FaceRows& r,
                      std::span<const mortar::PairPoints> pairs, const mortar::FaceMatrices& fm,
                      FaceLoopScratch& ws, FaceLoopOutput& out) {
   if (r.n_components == 0) return;
-  const int n = r.n, nv = fm.n_variables, n2 = n * n, n_components = r.n_components;
-  const bool transformed = mortar::uses_transformation(loop.surfaces.kind, sf.type);
-  const mortar::FaceMatrix<double> Tit =
-      transformed ? inverse_transpose_transformation(sf.type, loop.surfaces.kind)
-                  : mortar::FaceMatrix<double>();
-  mortar::FaceMatrix<double> dDN;
+  const int n = r.n, nv = fm.n_variables, n_components = r.n_components;
+  UntransformedDerivative dD_N(loop, sf, fm, n);
   for (int v = 0; v < nv; ++v) {
     if (v >= 3 * n && v < 6 * n) continue;  // D and M do not depend on the normals
     const Index col = ws.variable_dof[v];
-    const Eigen::Map<const mortar::FaceMatrix<double>> dD(
-        fm.dD.data() + static_cast<std::size_t>(v) * n2, n, n);
-    if (transformed)
-      dDN = dD * Tit;
-    else
-      dDN = dD;
+    const mortar::FaceMatrix<double>& dDN = dD_N.of(v);
     for (int k = 0; k < n; ++k)
       for (int ia = 0; ia < n_components; ++ia) {
         const int a = r.components[ia];
@@ -531,22 +548,13 @@ void write_slip_rows(const FaceLoop& loop, const mortar::FaceNodes& sf, const Fa
                      FaceLoopScratch& ws, FaceLoopOutput& out) {
   if (!loop.slip) return;
   MORTISE_CHECK(fm.dMz.empty(), "internal error: contracted master derivatives with friction");
-  const int n = r.n, nv = fm.n_variables, n2 = n * n;
-  const bool transformed = mortar::uses_transformation(loop.surfaces.kind, sf.type);
-  const mortar::FaceMatrix<double> Tit =
-      transformed ? inverse_transpose_transformation(sf.type, loop.surfaces.kind)
-                  : mortar::FaceMatrix<double>();
+  const int n = r.n, nv = fm.n_variables;
+  UntransformedDerivative dD_N(loop, sf, fm, n);
   const auto x = [&](Index node, int c) { return loop.coordinates[3 * node + c]; };
-  mortar::FaceMatrix<double> dDN;
   for (int v = 0; v < nv; ++v) {
     if (v >= 3 * n && v < 6 * n) continue;  // D and M do not depend on the normals
     const Index col = ws.variable_dof[v];
-    const Eigen::Map<const mortar::FaceMatrix<double>> dD(
-        fm.dD.data() + static_cast<std::size_t>(v) * n2, n, n);
-    if (transformed)
-      dDN = dD * Tit;
-    else
-      dDN = dD;
+    const mortar::FaceMatrix<double>& dDN = dD_N.of(v);
     for (int j = 0; j < n; ++j) {
       if (!loop.linearize[r.row[j]]) continue;
       for (int c = 0; c < 3; ++c) {
